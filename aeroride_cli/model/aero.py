@@ -9,6 +9,7 @@ front ``(C_z + C_m) q S``; aerobalance ``AB = 1 + C_m / C_z``.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -77,21 +78,51 @@ def coefficients(aero: AeroMap, hf: ArrayLike, hr: ArrayLike) -> AeroCoefficient
 
     With an ``ab`` map, ``C_m = (AB - 1) C_z``; with a ``cm`` map,
     ``AB = 1 + C_m / C_z`` (undefined, NaN, where ``C_z = 0``).
+    Both maps and their derivatives come from one product of the monomials
+    ``[1, h_f, h_r, h_f^2, h_r^2, h_f h_r]`` with a coefficient matrix (same values
+    as :func:`poly2`).
     """
-    cz, cz_f, cz_r = poly2(aero.cz, hf, hr)
+    hf, hr = np.broadcast_arrays(np.asarray(hf, dtype=float), np.asarray(hr, dtype=float))
+    basis = np.empty(hf.shape + (6,))
+    basis[..., 0] = 1.0
+    basis[..., 1] = hf
+    basis[..., 2] = hr
+    np.multiply(hf, hf, out=basis[..., 3])
+    np.multiply(hr, hr, out=basis[..., 4])
+    np.multiply(hf, hr, out=basis[..., 5])
+    out = basis @ _coefficient_matrix(aero)
+    cz, cz_f, cz_r = out[..., 0], out[..., 2], out[..., 4]
     if aero.cm is not None:
-        cm, cm_f, cm_r = poly2(aero.cm, hf, hr)
+        cm, cm_f, cm_r = out[..., 1], out[..., 3], out[..., 5]
         with np.errstate(divide="ignore", invalid="ignore"):
             ab = 1.0 + cm / cz
             ab_f = (cm_f * cz - cm * cz_f) / (cz * cz)
             ab_r = (cm_r * cz - cm * cz_r) / (cz * cz)
     else:
-        assert aero.ab is not None
-        ab, ab_f, ab_r = poly2(aero.ab, hf, hr)
+        ab, ab_f, ab_r = out[..., 1], out[..., 3], out[..., 5]
         cm = (ab - 1.0) * cz
         cm_f = ab_f * cz + (ab - 1.0) * cz_f
         cm_r = ab_r * cz + (ab - 1.0) * cz_r
     return AeroCoefficients(cz, cz_f, cz_r, cm, cm_f, cm_r, ab, ab_f, ab_r)
+
+
+@lru_cache(maxsize=256)
+def _coefficient_matrix(aero: AeroMap) -> FloatArray:
+    """(6, 6) matrix: monomials ``[1, hf, hr, hf^2, hr^2, hf hr]`` times it give
+    ``[C_z, M, dC_z/dh_f, dM/dh_f, dC_z/dh_r, dM/dh_r]`` with ``M`` the second map
+    (``cm`` or ``ab``)."""
+    second = aero.cm if aero.cm is not None else aero.ab
+    assert second is not None
+    cols = []
+    for p in (aero.cz, second):
+        cols.append((p.c0, p.hf, p.hr, p.hf2, p.hr2, p.hfhr))
+    for p in (aero.cz, second):
+        cols.append((p.hf, 2 * p.hf2, p.hfhr, 0.0, 0.0, 0.0))
+    m = np.array(cols).T
+    d_hr = np.array([(p.hr, p.hfhr, 2 * p.hr2, 0.0, 0.0, 0.0) for p in (aero.cz, second)]).T
+    out = np.concatenate([m, d_hr], axis=1)
+    out.setflags(write=False)
+    return out
 
 
 def axle_loads(aero: AeroMap, speed: ArrayLike, hf: ArrayLike, hr: ArrayLike

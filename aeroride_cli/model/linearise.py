@@ -146,11 +146,11 @@ def linearize(car: Car, trim: TrimResult) -> LinearModel:
     damp = qs_lv[:, None, None] * dFa
 
     # Generalised forces G(q, q', z_r) on [z_s, theta, z_uf, z_ur].
-    Kq = np.einsum("ij,nj,jk->nik", Ps, kw, X) - np.einsum("ij,njk,kl->nil", Pa, stiff, Hq)
+    Kq = (Ps * kw[:, None, :]) @ X - (Pa @ stiff) @ Hq
     Kq[:, 2, 2] -= kt[0]
     Kq[:, 3, 3] -= kt[1]
-    Cq = (Ps * cw[None, :]) @ X - np.einsum("ij,njk,kl->nil", Pa, damp, Hv)
-    Er = road * np.einsum("ij,njk->nik", Pa, stiff)      # -Pa stiff (-I)
+    Cq = (Ps * cw[None, :]) @ X - (Pa @ damp) @ Hv
+    Er = road * (Pa @ stiff)                             # -Pa stiff (-I)
     Er[:, 2, 0] += kt[0]
     Er[:, 3, 1] += kt[1]
 

@@ -31,13 +31,13 @@ ComplexArray = NDArray[np.complex128]
 IntArray = NDArray[np.intp]
 
 _GL_X, _GL_W = np.polynomial.legendre.leggauss(6)
-_PEAK_OFFSETS = 4.0 ** np.arange(-1, 8)
-_PEAK_OFFSETS[0] = 0.0
-_PEAK_OFFSETS = np.concatenate([-_PEAK_OFFSETS[1:], _PEAK_OFFSETS])
-_BASE_SEGMENTS = 16
+#: Largest ratio of the distances of a segment's ends from a resonance peak. [-]
+_PEAK_RATIO = 4.0
+#: Largest ratio of a segment's ends (the ``f^-2`` road weight). [-]
+_BASE_RATIO = 2.0
 _MAX_DELAY_SEGMENTS = 512
 _COND_LIMIT = 1e8
-_GROUP = 16  # speeds per batched group in variance_density
+_GROUP = 32  # speeds per batched group in variance_density
 
 
 @dataclass(frozen=True)
@@ -146,56 +146,68 @@ def integration_segments(form: ModalForm, band: tuple[float, float], refine: int
                          ) -> tuple[IntArray, FloatArray, FloatArray]:
     """Frequency segments per speed for the variance integral.
 
+    Every segment obeys three width bounds at once (model-spec section 6):
+
+    - near each root with damped frequency ``f_d`` and half-power half-width
+      ``g = |Re(lambda)| / 2 pi``, the segment ends lie on ``f_d +/- g {0, 1, 4, 16, ...}``
+      (each end at most :data:`_PEAK_RATIO` times the distance of the other from the
+      peak), so a 6-point rule sees the Lorentzian and its tails with the same relative
+      accuracy on every segment, however small the damping;
+    - :data:`_BASE_RATIO` between the ends (the ``f^-2`` road weight);
+    - one period ``V / L`` of the wheelbase delay (at most
+      :data:`_MAX_DELAY_SEGMENTS` per speed).
+
+    The ends are found by marching up the band from ``f1``: the next end is the nearest
+    one that every bound allows, so bounds of neighbouring peaks do not stack up tiny
+    segments. ``refine`` splits every segment into equal parts (a convergence check).
+
     Returns
     -------
     idx : (m,) int
         Speed index of each segment.
-    f_lo, f_hi : (m,) float
+    lo, hi : (m,) float
         Segment ends. [Hz]
     """
     f1, f2 = band
     v = form.speed
-    n = v.size
     live = np.flatnonzero((v > 0) & np.all(np.isfinite(form.poles), axis=1))
     if live.size == 0:
         e = np.zeros(0)
         return np.zeros(0, dtype=np.intp), e, e
-    base = np.geomspace(f1, f2, _BASE_SEGMENTS + 1)
-    parts_idx = [np.repeat(live, base.size)]
-    parts_f = [np.tile(base, live.size)]
-    # Peak breakpoints from every root in the upper half plane.
     lam = form.poles[live]
-    fd = np.abs(lam.imag) / (2 * np.pi)
-    g = np.maximum(np.abs(lam.real) / (2 * np.pi), 1e-9 * np.maximum(fd, 1.0))
-    pk = fd[:, :, None] + g[:, :, None] * _PEAK_OFFSETS
-    keep = (fd[:, :, None] + 0 * pk > 0) & (pk > f1) & (pk < f2)
-    parts_idx.append(np.broadcast_to(live[:, None, None], pk.shape)[keep])
-    parts_f.append(pk[keep])
-    # Periods of the delay term e^(-j w L / V) (capped: below ~5 km/h a segment
-    # spans a few periods).
-    period = v[live] / form.model.wheelbase
-    count = np.minimum(np.ceil((f2 - f1) / period).astype(np.intp), _MAX_DELAY_SEGMENTS)
-    didx = np.repeat(live, count)
-    start = np.repeat(np.cumsum(count) - count, count)
-    local = np.arange(didx.size) - start
-    parts_idx.append(didx)
-    parts_f.append(f1 + local * ((f2 - f1) / np.repeat(count, count)))
-    idx = np.concatenate(parts_idx)
-    f = np.concatenate(parts_f)
-    order = np.lexsort((f, idx))
-    idx, f = idx[order], f[order]
-    same = idx[1:] == idx[:-1]
-    lo, hi, sidx = f[:-1][same], f[1:][same], idx[:-1][same]
-    nz = hi > lo * (1 + 1e-12)
-    lo, hi, sidx = lo[nz], hi[nz], sidx[nz]
-    if refine > 1:
-        k = np.arange(refine)
-        width = (hi - lo)[:, None] / refine
-        lo_r = lo[:, None] + k * width
-        hi_r = lo_r + width
-        lo, hi = lo_r.reshape(-1), hi_r.reshape(-1)
-        sidx = np.repeat(sidx, refine)
-    assert n >= 0
+    # One root per conjugate pair (real roots have no peak), as (roots, speeds) rows
+    # so that every step of the march is a few whole-array operations.
+    lam = np.take_along_axis(lam, np.argsort(-lam.imag, axis=1), axis=1)
+    lam = lam[:, :lam.shape[1] // 2].T
+    peak = lam.imag > 0
+    fd = np.where(peak, lam.imag / (2 * np.pi), 1e30)
+    g = np.where(peak, np.maximum(np.abs(lam.real) / (2 * np.pi), 1e-9 * np.maximum(fd, 1.0)),
+                 1.0)
+    g_snap = g * (1 + 1e-9)
+    f = np.full(live.size, float(f1))
+    ends = [f]
+    while f.min() < f2 * (1 - 1e-12):
+        dist = fd - f                                 # > 0: the peak is ahead
+        ahead = np.where(dist <= g_snap, fd, fd - np.maximum(dist * (1 / _PEAK_RATIO), g))
+        behind = fd + np.maximum(dist * -_PEAK_RATIO, g)
+        f = np.minimum(np.where(dist > 0, ahead, behind).min(axis=0),
+                       np.minimum(f * _BASE_RATIO, f2))
+        ends.append(f)
+    e = np.stack(ends, axis=1)                        # (speeds, steps)
+    lo, hi = e[:, :-1].reshape(-1), e[:, 1:].reshape(-1)
+    sidx = np.repeat(live, len(ends) - 1)
+    keep = hi > lo
+    sidx, lo, hi = sidx[keep], lo[keep], hi[keep]
+    # Split for the delay period (capped: below ~5 km/h a segment spans a few periods)
+    # and for refine.
+    width = np.maximum(v[sidx] / form.model.wheelbase, (f2 - f1) / _MAX_DELAY_SEGMENTS)
+    parts_n = np.ceil((hi - lo) / width * (1 - 1e-12)).astype(np.intp) * max(1, refine)
+    if np.any(parts_n > 1):
+        k = np.arange(parts_n.sum()) - np.repeat(np.cumsum(parts_n) - parts_n, parts_n)
+        step = np.repeat((hi - lo) / parts_n, parts_n)
+        lo = np.repeat(lo, parts_n) + k * step
+        hi = lo + step
+        sidx = np.repeat(sidx, parts_n)
     return sidx, lo, hi
 
 
@@ -235,54 +247,67 @@ def variance_density(model: LinearModel, gd0: float, band: tuple[float, float] =
     sidx, lo, hi = integration_segments(form, band, refine)
     if sidx.size == 0:
         return out
-    half = 0.5 * (hi - lo)
-    mid = 0.5 * (hi + lo)
-    f_all = (mid[:, None] + half[:, None] * _GL_X).reshape(-1)
-    w_all = (half[:, None] * _GL_W).reshape(-1)
-    counts = np.bincount(sidx, minlength=n) * _GL_X.size
+    counts = np.bincount(sidx, minlength=n)
     offsets = np.cumsum(counts) - counts
-    # Speeds in groups of similar point counts, padded to a rectangle per group, so
-    # each group is one batched matrix product (no per-point gathers of residues).
+    # Speeds in groups of similar segment counts, padded to a rectangle per group
+    # (zero-width segments), so each group is one batched matrix product with the
+    # points on the last axis (no per-point gathers of residues).
     live = np.flatnonzero(counts)
     live = live[np.argsort(-counts[live], kind="stable")]
-    # Real form of the residues: [g_re, g_im] @ r2 = [Re P, Im P, Re Q, Im Q].
-    rf = np.swapaxes(form.res_f, 1, 2)                            # (n, 8, p)
-    rr = np.swapaxes(form.res_r, 1, 2)
+    # Real form of the residues: r2 @ [g_re; g_im] = [Re P; Im P; Re Q; Im Q].
+    rf, rr = form.res_f, form.res_r                                   # (n, p, 8)
     r2 = np.concatenate([
-        np.concatenate([rf.real, rf.imag, rr.real, rr.imag], axis=2),
-        np.concatenate([-rf.imag, rf.real, -rr.imag, rr.real], axis=2)], axis=1)  # (n, 16, 4p)
+        np.concatenate([rf.real, -rf.imag], axis=2),
+        np.concatenate([rf.imag, rf.real], axis=2),
+        np.concatenate([rr.real, -rr.imag], axis=2),
+        np.concatenate([rr.imag, rr.real], axis=2)], axis=1)          # (n, 4p, 16)
+    scale = gd0 * (v * N0) ** waviness / np.where(v > 0, v, 1.0)     # G_zr = scale f^-w
     for grp in np.array_split(live, max(1, -(-live.size // _GROUP))):
+        b = grp.size
         c = counts[grp]
-        m = int(c.max())
-        rows = np.repeat(np.arange(grp.size), c)
+        rows = np.repeat(np.arange(b), c)
         cols = np.arange(c.sum()) - np.repeat(np.cumsum(c) - c, c)
         src = np.repeat(offsets[grp], c) + cols
-        f = np.full((grp.size, m), band[0])
-        w = np.zeros((grp.size, m))
-        f[rows, cols] = f_all[src]
-        w[rows, cols] = w_all[src]
+        seg_lo = np.full((b, int(c.max())), float(band[0]))
+        seg_hi = seg_lo.copy()
+        seg_lo[rows, cols] = lo[src]
+        seg_hi[rows, cols] = hi[src]
+        half = 0.5 * (seg_hi - seg_lo)
+        f = ((0.5 * (seg_lo + seg_hi))[:, :, None] + half[:, :, None] * _GL_X).reshape(b, -1)
+        w = (half[:, :, None] * _GL_W).reshape(b, -1)
+        if waviness == 2.0:
+            w /= f * f
+        else:
+            w *= f ** -waviness
+        w *= scale[grp][:, None]
         omega = 2 * np.pi * f
+        m = omega.shape[1]
         # 1/(j w - lambda) = (-sigma - j d) / (sigma^2 + d^2), d = w - Im(lambda): real
         # arithmetic, then one real matrix product for the real and imaginary parts.
-        pole = form.poles[grp][:, None, :]
-        sigma = pole.real
-        d = omega[:, :, None] - pole.imag
-        inv = -1.0 / (sigma * sigma + d * d)
-        g = np.concatenate([sigma * inv, d * inv], axis=-1)          # (b, m, 16)
-        pq = g @ r2[grp]                                              # (b, m, 4p)
-        pr, pi_, qr, qi = (pq[..., k * p:(k + 1) * p] for k in range(4))
-        pr = pr + form.D[grp][:, None, :, 0]
-        qr = qr + form.D[grp][:, None, :, 1]
+        pole = form.poles[grp]
+        sigma = pole.real[:, :, None]
+        g = np.empty((b, 16, m))
+        d = np.subtract(omega[:, None, :], pole.imag[:, :, None], out=g[:, 8:])
+        inv = d * d
+        inv += sigma * sigma
+        np.divide(-1.0, inv, out=inv)
+        np.multiply(sigma, inv, out=g[:, :8])
+        d *= inv
+        pq = r2[grp] @ g                                              # (b, 4p, m)
+        pr, pi_, qr, qi = (pq[:, k * p:(k + 1) * p] for k in range(4))
+        pr += form.D[grp][:, :, 0, None]
+        qr += form.D[grp][:, :, 1, None]
         for i in np.flatnonzero(form.direct[grp]):
             P_i, Q_i = _direct(form, int(grp[i]), omega[i])
-            pr[i], pi_[i], qr[i], qi[i] = P_i.real, P_i.imag, Q_i.real, Q_i.imag
-        vv = v[grp][:, None]
-        phase = omega * (model.wheelbase / vv)
-        c, s = np.cos(phase)[..., None], np.sin(phase)[..., None]
-        hr = pr + qr * c + qi * s
-        hi = pi_ + qi * c - qr * s
-        psd = gd0 * (f / (vv * N0)) ** (-waviness) / vv
-        out[grp] = np.einsum("bmo,bm->bo", hr * hr + hi * hi, psd * w)
+            pr[i], pi_[i], qr[i], qi[i] = P_i.real.T, P_i.imag.T, Q_i.real.T, Q_i.imag.T
+        phase = omega * (model.wheelbase / v[grp][:, None])
+        cs, sn = np.cos(phase)[:, None], np.sin(phase)[:, None]
+        hr = pr + qr * cs + qi * sn
+        hi_ = pi_ + qi * cs - qr * sn
+        hr *= hr
+        hi_ *= hi_
+        hr += hi_
+        out[grp] = np.einsum("bom,bm->bo", hr, w)
     return out
 
 

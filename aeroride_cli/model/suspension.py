@@ -8,6 +8,8 @@ References
 
 from __future__ import annotations
 
+from functools import lru_cache
+
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
@@ -79,6 +81,7 @@ def wheel_rate(x: ArrayLike, axle: Axle) -> FloatArray:
                                       axle.bump_gap, axle.bump_coefficients) / mr**2
 
 
+@lru_cache(maxsize=1024)
 def bump_stop_monotonic_limit(axle: Axle) -> float:
     """Wheel travel beyond which the spring + bump-stop force stops increasing. [m]
 

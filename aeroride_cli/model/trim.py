@@ -26,8 +26,8 @@ BoolArray = NDArray[np.bool_]
 _TOL = 1e-11     # [m] Newton step tolerance
 _MAX_STEP = 5e-3  # [m] Newton step limit per iteration
 _MAX_ITER = 80
-_STAGES = (0.25, 0.5, 0.75, 1.0)
-_STAGE_TOL = 1e-6  # [m] intermediate stages only need to stay on the branch
+_STAGES = (0.5, 1.0)
+_STAGE_TOL = 1e-4  # [m] intermediate stages only need to stay on the branch
 
 
 @dataclass(frozen=True)
@@ -107,48 +107,64 @@ class _Axles:
     def force_rate(self, x: FloatArray) -> tuple[FloatArray, FloatArray]:
         """Wheel force and rate of both axles for travels ``x`` of shape (n, 2)."""
         s = x / self.mr
-        e = np.maximum(s - self.gap, 0.0)
-        on = s >= self.gap
-        f = self.rate * s + e * (self.a1 + e * (self.a2 + e * (self.a3 + e * self.a4)))
-        k = self.rate + on * (self.a1 + e * (2 * self.a2 + e * (3 * self.a3 + e * 4 * self.a4)))
-        return self.corners * f / self.mr, self.corners * k / self.mr**2
+        e = s - self.gap
+        on = e >= 0.0
+        e *= on
+        a2, a3, a4 = self.a2, self.a3, self.a4
+        f = self.rate * s + e * (self.a1 + e * (a2 + e * (a3 + e * a4)))
+        k = self.rate + on * (self.a1 + e * (2.0 * a2 + e * (3.0 * a3 + e * (4.0 * a4))))
+        return f * self.force_scale, k * self.rate_scale
+
+    @property
+    def force_scale(self) -> FloatArray:
+        return self.corners / self.mr
+
+    @property
+    def rate_scale(self) -> FloatArray:
+        return self.corners / self.mr**2
 
 
 def _residual(car: Car, ax: _Axles, qs: FloatArray, x: FloatArray
-              ) -> tuple[FloatArray, FloatArray, FloatArray]:
-    """Residuals (n, 2), Jacobian (n, 2, 2) and ride heights (n, 2) of the trim equations."""
+              ) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
+    """Residuals (n, 2), Jacobian (n, 2, 2), ride heights (n, 2) and ``dr/dqs`` (n, 2)
+    of the trim equations."""
     fw, kw = ax.force_rate(x)
     h = np.array([car.ride_height_front, car.ride_height_rear]) - x - fw / ax.kt
     dh = -(1.0 + kw / ax.kt)
     c = _aero.coefficients(car.aero, h[:, 0], h[:, 1])
-    r = np.empty_like(x)
-    r[:, 0] = fw[:, 0] - qs * (c.cz + c.cm)
-    r[:, 1] = fw[:, 1] + qs * c.cm
+    r_q = np.empty_like(x)
+    r_q[:, 0] = -(c.cz + c.cm)
+    r_q[:, 1] = c.cm
+    r = fw + qs[:, None] * r_q
     jac = np.empty(x.shape + (2,))
     jac[:, 0, 0] = kw[:, 0] - qs * (c.cz_hf + c.cm_hf) * dh[:, 0]
     jac[:, 0, 1] = -qs * (c.cz_hr + c.cm_hr) * dh[:, 1]
     jac[:, 1, 0] = qs * c.cm_hf * dh[:, 0]
     jac[:, 1, 1] = kw[:, 1] + qs * c.cm_hr * dh[:, 1]
-    return r, jac, h
+    return r, jac, h, r_q
 
 
 def _newton(car: Car, ax: _Axles, qs: FloatArray, x0: FloatArray, tol: float = _TOL
-             ) -> tuple[FloatArray, BoolArray]:
+            ) -> tuple[FloatArray, BoolArray, FloatArray]:
     """Vectorised damped Newton iterations from ``x0`` (shape ``(n, 2)``).
 
     All speeds iterate together (their equations are independent); a speed whose
-    step falls below ``tol`` is converged. Returns the iterate and the flags.
+    step falls below ``tol`` is converged. Returns the iterate, the flags and the
+    tangent ``dx/dqs`` (n, 2) of the solution branch at the last iterate (from the
+    implicit function theorem, ``J dx = -dr/dqs dqs``), for a continuation predictor.
     """
     x = x0.copy()
     done = np.zeros(qs.shape, dtype=bool)
+    tangent = np.zeros_like(x)
     for _ in range(_MAX_ITER):
-        r, jac, _ = _residual(car, ax, qs, x)
-        det = jac[:, 0, 0] * jac[:, 1, 1] - jac[:, 0, 1] * jac[:, 1, 0]
+        r, jac, _, r_q = _residual(car, ax, qs, x)
+        det = _det(jac)
         with np.errstate(divide="ignore", invalid="ignore"):
-            dx0 = (jac[:, 0, 1] * r[:, 1] - jac[:, 1, 1] * r[:, 0]) / det
-            dx1 = (jac[:, 1, 0] * r[:, 0] - jac[:, 0, 0] * r[:, 1]) / det
+            dx = _solve_neg(jac, det, r)
+            dx0, dx1 = dx[:, 0], dx[:, 1]
             size = np.maximum(np.abs(dx0), np.abs(dx1))
             scale = np.minimum(1.0, _MAX_STEP / size)
+            tangent = _solve_neg(jac, det, r_q)
         bad = ~np.isfinite(size)
         scale[bad | done] = 0.0
         x[:, 0] += dx0 * scale
@@ -156,7 +172,19 @@ def _newton(car: Car, ax: _Axles, qs: FloatArray, x0: FloatArray, tol: float = _
         done |= size <= tol
         if np.all(done | bad):
             break
-    return x, done
+    return x, done, tangent
+
+
+def _det(jac: FloatArray) -> FloatArray:
+    return jac[:, 0, 0] * jac[:, 1, 1] - jac[:, 0, 1] * jac[:, 1, 0]
+
+
+def _solve_neg(jac: FloatArray, det: FloatArray, rhs: FloatArray) -> FloatArray:
+    """``-J^-1 rhs`` for 2 x 2 Jacobians (n, 2, 2) with determinants ``det``, rhs (n, 2)."""
+    out = np.empty_like(rhs)
+    out[:, 0] = (jac[:, 0, 1] * rhs[:, 1] - jac[:, 1, 1] * rhs[:, 0]) / det
+    out[:, 1] = (jac[:, 1, 0] * rhs[:, 0] - jac[:, 0, 0] * rhs[:, 1]) / det
+    return out
 
 
 def find_operating_point(car: Car, speed: ArrayLike) -> TrimResult:
@@ -176,12 +204,19 @@ def find_operating_point(car: Car, speed: ArrayLike) -> TrimResult:
     qs = _aero.dynamic_pressure(v, car.aero.air_density) * car.aero.reference_area
     # Continuation in dynamic pressure, vectorised over speeds: the trim at a
     # fraction lam of q is the trim at speed sqrt(lam) V, so each stage starts
-    # from the trim at a lower speed on the same branch.
+    # from the trim at a lower speed on the same branch, moved along the branch's
+    # tangent (a first-order predictor).
     ax = _Axles.of(car)
     x = np.zeros((v.size, 2))
+    lam_prev = 0.0
+    _, jac0, _, r_q0 = _residual(car, ax, qs * 0.0, x)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        tangent = _solve_neg(jac0, _det(jac0), r_q0)
     for lam in _STAGES[:-1]:
-        x, _ = _newton(car, ax, qs * lam, x, tol=_STAGE_TOL)
-    x, ok = _newton(car, ax, qs, x)
+        x0 = _predict(x, tangent, qs * (lam - lam_prev))
+        x, _, tangent = _newton(car, ax, qs * lam, x0, tol=_STAGE_TOL)
+        lam_prev = lam
+    x, ok, _ = _newton(car, ax, qs, _predict(x, tangent, qs * (1.0 - lam_prev)))
     # Continuation for speeds the vectorised solve could not do: march from the
     # nearest converged lower speed in sub-steps of dynamic pressure.
     for i in np.flatnonzero(~ok):
@@ -190,7 +225,7 @@ def find_operating_point(car: Car, speed: ArrayLike) -> TrimResult:
         q_start = qs[lower[-1]] if lower.size else 0.0
         good = True
         for q_sub in np.linspace(q_start, qs[i], 9)[1:]:
-            xs_new, conv = _newton(car, ax, np.array([q_sub]), xs[None, :])
+            xs_new, conv, _ = _newton(car, ax, np.array([q_sub]), xs[None, :])
             if not conv[0]:
                 good = False
                 break
@@ -198,6 +233,15 @@ def find_operating_point(car: Car, speed: ArrayLike) -> TrimResult:
         if good:
             x[i], ok[i] = xs, True
     return _trim_result(car, v, qs, x, ok)
+
+
+def _predict(x: FloatArray, tangent: FloatArray, dqs: FloatArray) -> FloatArray:
+    """``x + tangent dqs``, with the step limited to :data:`_MAX_STEP` (non-finite: none)."""
+    dx = tangent * dqs[:, None]
+    size = np.abs(dx).max(axis=1, keepdims=True)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        scale = np.where(np.isfinite(size), np.minimum(1.0, _MAX_STEP / size), 0.0)
+    return x + np.nan_to_num(dx) * scale
 
 
 def operating_point_from_travel(car: Car, speed: ArrayLike, travel: ArrayLike) -> TrimResult:
@@ -219,7 +263,7 @@ def operating_point_from_travel(car: Car, speed: ArrayLike, travel: ArrayLike) -
 def _trim_result(car: Car, v: FloatArray, qs: FloatArray, x: FloatArray,
                  ok: BoolArray) -> TrimResult:
     xf, xr = x[:, 0], x[:, 1]
-    _, _, h = _residual(car, _Axles.of(car), qs, x)
+    _, _, h, _ = _residual(car, _Axles.of(car), qs, x)
     hf, hr = h[:, 0], h[:, 1]
     df = wheel_force(xf, car.front) / car.front.tyre_rate
     dr = wheel_force(xr, car.rear) / car.rear.tyre_rate

@@ -67,7 +67,10 @@ def test_iso8608_band_variance_quadrature(f1: float, f2: float, speed: float) ->
 def test_iso8608_road_as_output_has_band_variance(speed: float) -> None:
     """ISO 8608:2016 band variance from ``variance_density`` of a model whose output is
     the front road itself (``C = 0``, ``D_f = 1``, ``D_r = 0``) and of the rear road
-    (``D_r = 1``: the delay does not change a variance)."""
+    (``D_r = 1``: the delay does not change a variance).
+
+    The tolerance is the quadrature's: segments of end ratio 2 under the ``f^-2``
+    weight leave ~1e-8 with a 6-point rule (the issue asks 1e-3 of the index)."""
     n = 1
     A = -np.eye(8)[None]
     B = np.zeros((n, 8, 2))
@@ -79,5 +82,5 @@ def test_iso8608_road_as_output_has_band_variance(speed: float) -> None:
     gd0 = 256e-6
     exact = gd0 * 0.1**2 * speed * (1 / 0.1 - 1 / 60.0)
     got = variance_density(model, gd0, band=(0.1, 60.0))[0]
-    np.testing.assert_allclose(got, exact, rtol=1e-10)
+    np.testing.assert_allclose(got, exact, rtol=1e-7)
     assert road.band_variance(0.1, 60.0, speed, gd0) == pytest.approx(exact, rel=1e-13)
