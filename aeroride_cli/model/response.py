@@ -6,14 +6,13 @@ integral (model-spec section 6).
 ``H`` is evaluated through the modal decomposition ``A = V diag(lambda) V^-1``:
 ``H = sum_k (R_k,f + R_k,r e^(-j w tau)) / (j w - lambda_k) + D_f + D_r e^(-j w tau)``
 with residues ``R_k = (C V)_k (V^-1 B)_k`` (a batched direct solve is used where ``V``
-is ill-conditioned). The variance integral runs on composite Gauss-Legendre
-segments whose breakpoints come from the eigenvalues: every root with damped
-frequency ``f_d = Im(lambda)/2pi`` inside the band gets breakpoints at
-``f_d +/- {0, 1, 4, 16, ..., 4^7} g`` (geometric, so a 6-point rule follows the
-Lorentzian tail with the same relative accuracy on every segment) with half-power half-width
-``g = |Re(lambda)|/2pi``, so the narrowest peak is resolved however small its damping;
-a log-spaced base grid and breakpoints every period ``V/L`` of the delay term
-complete the grid; each segment carries a 6-point Gauss-Legendre rule.
+is ill-conditioned). The variance integral runs on composite 6-point Gauss-Legendre
+segments whose ends come from the eigenvalues (:func:`integration_segments`): near
+every root with damped frequency ``f_d = Im(lambda)/2pi`` and half-power half-width
+``g = |Re(lambda)|/2pi`` the ends follow ``f_d +/- {0, 1, 4, 16, ...} g`` (geometric, so
+the rule follows the Lorentzian tail with the same relative accuracy on every segment,
+however small the damping), no segment spans more than a factor 2 in frequency (the
+``f^-2`` road weight) or one period ``V/L`` of the delay term.
 """
 
 from __future__ import annotations
