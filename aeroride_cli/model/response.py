@@ -81,8 +81,13 @@ def modal_form(model: LinearModel,
     n = model.speed.size
     ok = np.all(np.isfinite(lam), axis=1)
     direct = np.zeros(n, dtype=bool)
-    vinv = np.full_like(vec, np.nan)
-    if np.any(ok):
+    if n and np.all(ok):
+        vinv = np.linalg.inv(vec)
+        cond = np.abs(vec).sum(axis=1).max(axis=1) * np.abs(vinv).sum(axis=1).max(axis=1)
+        direct = ~(cond < _COND_LIMIT)                  # 1-norm condition number
+    else:
+        vinv = np.full_like(vec, np.nan)
+    if np.any(ok) and not np.all(ok):
         vinv[ok] = np.linalg.inv(vec[ok])
         cond = (np.abs(vec[ok]).sum(axis=1).max(axis=1)
                 * np.abs(vinv[ok]).sum(axis=1).max(axis=1))     # 1-norm condition number
