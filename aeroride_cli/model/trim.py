@@ -23,7 +23,7 @@ from aeroride_cli.model.suspension import bump_stop_monotonic_limit, wheel_force
 FloatArray = NDArray[np.float64]
 BoolArray = NDArray[np.bool_]
 
-_TOL = 1e-11     # [m] Newton step tolerance
+_TOL = 1e-9      # [m] Newton step tolerance (quadratic convergence: the error after it ~1e-16)
 _MAX_STEP = 5e-3  # [m] Newton step limit per iteration
 _MAX_ITER = 80
 _STAGES = (0.5, 1.0)
