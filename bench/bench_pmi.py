@@ -80,6 +80,35 @@ def baseline_pmi(car: Car, track: Track, settings: Settings) -> float:
     return float(np.trapezoid(dens, speeds[sel]))
 
 
+def stage_times(car: Car, track: Track, settings: Settings, repeat: int) -> dict[str, float]:
+    """Median wall time [s] of each stage of ``analysis.pmi`` (same calls, in order)."""
+    from aeroride_cli.analysis import INDEX_OUTPUTS, analysis_speeds
+    from aeroride_cli.model.modes import eigen, modal_analysis
+    from aeroride_cli.model.response import integration_segments, modal_form
+    from aeroride_cli.model.response import variance_density as band_integral
+    from aeroride_cli.model.trim import find_operating_point
+
+    rec: dict[str, list[float]] = {}
+
+    def timed(name: str, fn, *a):  # type: ignore[no-untyped-def]
+        t0 = time.perf_counter()
+        out = fn(*a)
+        rec.setdefault(name, []).append(time.perf_counter() - t0)
+        return out
+
+    for _ in range(repeat):
+        sp = analysis_speeds(settings, (track,), half_step=True, full_grid=False)
+        trim = timed("trim", find_operating_point, car, sp)
+        full = timed("linearize", linearize, car, trim)
+        eig = timed("eigen-decomposition", eigen, full.A)
+        timed("mode naming", modal_analysis, full, car.a, car.b, eig)
+        form = timed("pole-residue form", modal_form, full.select(INDEX_OUTPUTS), eig)
+        timed("integration segments", integration_segments, form, settings.band)
+        timed("frequency integral (incl. segments)", band_integral, form.model, 1.0,
+              settings.band, 1, form)
+    return {k: statistics.median(v) for k, v in rec.items()}
+
+
 def best_of(fn, repeat: int) -> tuple[float, object]:
     times = []
     out = None
@@ -113,6 +142,8 @@ def main() -> None:
     print(f"aeroride pmi (trim + modes + converged density + PMI and half-step PMI): "
           f"{t_ours * 1e3:.1f} ms (median of {args.repeat})")
     print(f"  of it variance_density: {t_dens * 1e3:.1f} ms")
+    for name, t in stage_times(car, track, settings, args.repeat).items():
+        print(f"    {name}: {t * 1e3:.2f} ms (median)")
     try:
         t_base, base = best_of(lambda: baseline_pmi(car, track, settings),
                                max(1, args.repeat // 10))
