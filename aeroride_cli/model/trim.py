@@ -18,7 +18,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from aeroride_cli.model import aero as _aero
 from aeroride_cli.model.car import Car
-from aeroride_cli.model.suspension import bump_stop_monotonic_limit, wheel_force, wheel_rate
+from aeroride_cli.model.suspension import bump_stop_monotonic_limit
 
 FloatArray = NDArray[np.float64]
 BoolArray = NDArray[np.bool_]
@@ -263,10 +263,12 @@ def operating_point_from_travel(car: Car, speed: ArrayLike, travel: ArrayLike) -
 def _trim_result(car: Car, v: FloatArray, qs: FloatArray, x: FloatArray,
                  ok: BoolArray) -> TrimResult:
     xf, xr = x[:, 0], x[:, 1]
-    _, _, h, _ = _residual(car, _Axles.of(car), qs, x)
+    ax = _Axles.of(car)
+    fw, kw = ax.force_rate(x)
+    d = fw / ax.kt                                   # tyre deflections
+    h = np.array([car.ride_height_front, car.ride_height_rear]) - x - d
     hf, hr = h[:, 0], h[:, 1]
-    df = wheel_force(xf, car.front) / car.front.tyre_rate
-    dr = wheel_force(xr, car.rear) / car.rear.tyre_rate
+    df, dr = d[:, 0], d[:, 1]
     c = _aero.coefficients(car.aero, hf, hr)
     z_bf = -(xf + df)
     z_br = -(xr + dr)
@@ -289,8 +291,8 @@ def _trim_result(car: Car, v: FloatArray, qs: FloatArray, x: FloatArray,
         aerobalance=c.ab * nan,
         downforce=qs * c.cz * nan,
         pitch_moment=qs * L * c.cm * nan,
-        wheel_rate_front=wheel_rate(xf, car.front) * nan,
-        wheel_rate_rear=wheel_rate(xr, car.rear) * nan,
+        wheel_rate_front=kw[:, 0] * nan,
+        wheel_rate_rear=kw[:, 1] * nan,
         converged=ok,
         floor_contact=ok & ((hf <= 0) | (hr <= 0)),
         bump_stop_softening=ok & softening,
