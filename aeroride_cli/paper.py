@@ -296,6 +296,15 @@ class MarkerSpec:
 _CONFLICT_FREQ = ("the sprung-mode frequencies at 230 km/h need ride rates that tyres soft "
                   "enough for the published tyre deflections at a plausible C_z S do not "
                   "give (docs/paper-reproduction.md, conflict 1)")
+_CONFLICT_REAR_70 = ("6.3 Hz at 70 km/h, off the rear bump stop, needs a rear ride rate above "
+                     "the tyre rate; F3 springs on tyres under 200 N/mm give about 4 Hz "
+                     "(docs/paper-reproduction.md, conflict 1)")
+_CONFLICT_NAMES = ("with the rear spring at its 80 N/mm floor for the 100 km/h rear ride "
+                   "height, the rear is the softer end at low speed, so the front-end "
+                   "bounce is the upper sprung mode there (conflict 1)")
+_CONFLICT_ONSET = ("with F3 front dampers (2.0 kN s/m per corner, at least 1.5) the "
+                   "front-end bounce stays stable to 219 km/h; the earlier fit crossed at "
+                   "193 km/h only with 0.7 kN s/m (conflict 6)")
 _CONFLICT_TYRE = ("18 mm of rear tyre deflection needs a rear tyre soft enough to lose the "
                   "rear-end bounce frequency, or more downforce than an F3 car has "
                   "(conflict 1)")
@@ -326,18 +335,18 @@ MARKERS: tuple[MarkerSpec, ...] = (
     MarkerSpec("stall_speed", "speed of the diffuser stall", "near 150 km/h", 150.0, 15.0,
                "km/h", "value", "Fig. 5"),
     MarkerSpec("front_end_bounce_min", "front-end bounce frequency, lowest over 70-230 km/h",
-               "3.5 Hz", 3.5, 0.3, "Hz", "value", "Figs. 6, 7"),
+               "3.5 Hz", 3.5, 0.3, "Hz", "value", "Figs. 6, 7", _CONFLICT_NAMES),
     MarkerSpec("front_end_bounce_max", "front-end bounce frequency, highest over 70-230 km/h",
-               "5.5 Hz", 5.5, 0.3, "Hz", "value", "Figs. 6, 7", _CONFLICT_FREQ),
+               "5.5 Hz", 5.5, 0.3, "Hz", "value", "Figs. 6, 7"),
     MarkerSpec("rear_end_bounce_min", "rear-end bounce frequency, lowest over 70-230 km/h",
-               "6.3 Hz", 6.3, 0.3, "Hz", "value", "Figs. 6, 7"),
+               "6.3 Hz", 6.3, 0.3, "Hz", "value", "Figs. 6, 7", _CONFLICT_REAR_70),
     MarkerSpec("rear_end_bounce_max", "rear-end bounce frequency, highest over 70-230 km/h",
                "7.5 Hz", 7.5, 0.3, "Hz", "value", "Figs. 6, 7", _CONFLICT_FREQ),
     MarkerSpec("hop_max", "highest unsprung (hop) frequency, 0-230 km/h", "about 47 Hz", 47.0,
                5.0, "Hz", "value", "Fig. 7"),
     MarkerSpec("front_end_bounce_unstable_speed",
                "front-end bounce damping turns (and stays) negative above", "about 180 km/h",
-               180.0, 15.0, "km/h", "value", "Figs. 7, 8"),
+               180.0, 15.0, "km/h", "value", "Figs. 7, 8", _CONFLICT_ONSET),
     MarkerSpec("pmi_front_ride_height_circuit1", "higher front ride height: PMI / baseline, "
                "circuit 1", "> 1 (PMI up)", None, None, "", "sign", "Fig. 14"),
     MarkerSpec("pmi_front_ride_height_circuit2", "higher front ride height: PMI / baseline, "

@@ -17,22 +17,28 @@ Method
    ride height. Fixed: wheelbase 2800 mm, static rear ride height 36 mm, bump-stop
    gaps 0 / 6 mm (paper), motion ratios 1, S = 1 m^2.
 2. Residuals: every numeric marker of :data:`aeroride_cli.paper.MARKERS` as
-   ``(ours - paper) / tolerance`` (the very functions ``aeroride paper`` reports with),
+   ``(ours - paper) / tolerance`` (the very functions ``aeroride paper`` reports with;
+   steepened 4x from 0.8 to 2 tolerances, slope 1 again beyond: :func:`_emphasis`),
    plus penalties that keep the car plausible: C_z S 2.5-3.5 m^2 at the static ride
    heights and at most 3.8 m^2 on the trajectory, aerobalance 38-48 % at rest and
    36-50 % on the trajectory, ride-height sensitivities of C_z under 0.05 per mm, the
    expected signs of dAB/dh_f (< 0) and dAB/dh_r (> 0), no floor contact to 245 km/h,
-   and, on the car and on its two Fig. 14 variants, every
+   on the car and on its two Fig. 14 variants, every
    mode damped by more than 5 % except the front-end bounce (more than 2 % below
-   165 km/h).
-3. ``scipy.optimize.least_squares`` (trust region, bounds) from the start below, then
-   basin hopping: restarts from the best point perturbed with a seeded generator,
-   keeping the best.
+   165 km/h), and, on the car and on all seven Fig. 12 variants, every mode at rest
+   damped by at most 1.9 (under the 2 of :data:`aeroride_cli.sanity.MAX_DAMPING_RATIO`,
+   so ``aeroride`` prints no sanity warning for any bundled car).
+3. Optionally (``--explore N``) a seeded (1+1) evolution strategy on the same cost first
+   (:func:`explore`): the residuals jump where the sprung modes swap names or a mode
+   crosses zero damping, and there least squares stops after a few steps. Then
+   ``scipy.optimize.least_squares`` (trust region, bounds) from the start (or the
+   explored point), then basin hopping: restarts from the best point perturbed with a
+   seeded generator, keeping the best.
 4. Stage 2: the Fig. 14 sign markers and the Fig. 11/12 drops need the variance
    density of three cars and jump with the grid (the front-end bounce crosses zero
-   damping inside both circuits), so they are not fitted by gradient: the best
-   stage-1 points and short polished perturbations of them are scored by the number
-   of markers passed (ties: lowest cost) and the best is kept.
+   damping inside circuit 2), so they are not fitted by gradient: the best stage-1
+   points, short polished perturbations of them, the explored point and the start are
+   scored by the number of markers passed (ties: lowest cost) and the best is kept.
 
 Usage::
 
@@ -40,13 +46,12 @@ Usage::
     python scripts/calibrate_f3.py --write    # ... and write the setups
     python scripts/calibrate_f3.py --check    # only evaluate the bundled setup
 
-The fit is deterministic for a given NumPy/SciPy (seeded restarts). With the defaults
-(``--restarts 0 --candidates 1 --tries 0``: one polishing least-squares run, a few
-minutes) it reproduces the bundled setup from the start values below. Those come from
-earlier, wider runs of this script from a hand-reasoned F3 start (soft springs,
-progressive bump stops, a rear-load peak near 18 mm), with ``--restarts 8 --candidates 3
---tries 4`` and then ``--restarts 1 --candidates 2 --tries 2`` (about 30 and 12 minutes);
-see docs/paper-reproduction.md.
+The fit is deterministic for a given NumPy/SciPy (seeded). With the defaults
+(``--explore 0 --restarts 0 --candidates 1 --tries 0``: one polishing least-squares
+run, under a minute) it reproduces the bundled setup from the start values below.
+Those come from the F3-bounded runs of issue 6 (docs/paper-reproduction.md, "How the
+fit was run"): the previous car's values clipped into the new spring/damper bounds,
+then ``--explore 6000``, whose explored point passes the most markers.
 """
 
 from __future__ import annotations
@@ -67,7 +72,7 @@ ROOT = Path(__file__).resolve().parents[1]
 if str(ROOT) not in sys.path:
     sys.path.insert(0, str(ROOT))
 
-from aeroride_cli import paper  # noqa: E402
+from aeroride_cli import paper, sanity  # noqa: E402
 from aeroride_cli.analysis import modes  # noqa: E402
 from aeroride_cli.io import car_from_dict, setup_to_dict  # noqa: E402
 from aeroride_cli.model.aero import coefficients  # noqa: E402
@@ -90,38 +95,45 @@ class Param:
     what: str
 
 
-# Start: a hand-reasoned F3 car (soft springs, progressive bump stops, front-biased
-# aero at high speed) refined by earlier runs of this script; the bounds are the
-# plausibility limits stated in docs/paper-reproduction.md.
+# Start: the best point of the wider runs of this script described in the module
+# docstring; the bounds are the plausibility limits stated in docs/paper-reproduction.md.
+# Springs and dampers (issue 6): the project's class estimate for Dallara-type F3 cars
+# (not checked against a Dallara manual) is springs of roughly 700-1400 lb/in
+# (123-245 N/mm) and dampers of a few kN s/m per corner, so with motion
+# ratio 1 (wheel rate = spring rate) the spring rates are fitted within 80-250 N/mm and
+# the linear dampings within 1500-6000 N s/m per corner, front and rear. (An earlier fit
+# with 15-300 N/mm and 500-12000 N s/m ended at a 22 N/mm front spring and 11.7 kN s/m
+# rear dampers, a car no race engineer would run.) The bump stops may still be
+# progressive (a1..a4 >= 0).
 PARAMS: tuple[Param, ...] = (
-    Param("total_mass", 550.0, 550.0, 565.0, "kg", "total mass with driver and fuel"),
-    Param("pitch_inertia", 558.161, 380.0, 750.0, "kg m^2", "pitch inertia about the CG"),
-    Param("cg_to_front_axle", 1543.95, 1540.0, 1680.0, "mm", "a (40-45 % front weight)"),
-    Param("ride_height_front", 24.462, 20.0, 40.0, "mm", "static front ride height"),
-    Param("front.unsprung_mass", 10.0757, 10.0, 17.0, "kg", "front unsprung mass"),
-    Param("front.tyre_rate", 128.842, 100.0, 200.0, "N/mm", "front tyre vertical rate"),
-    Param("front.spring_rate", 22.1413, 15.0, 300.0, "N/mm", "front spring"),
-    Param("front.damping", 702.985, 500.0, 9000.0, "N s/m", "front damping at the wheel"),
-    Param("front.a1", 50.8931, 0.0, 300.0, "N/mm", "front bump stop a1"),
-    Param("front.a2", 0.859361, 0.0, 80.0, "N/mm^2", "front bump stop a2"),
-    Param("front.a3", 1.1021e-09, 0.0, 20.0, "N/mm^3", "front bump stop a3"),
-    Param("front.a4", 0.310856, 0.0, 4.0, "N/mm^4", "front bump stop a4"),
-    Param("rear.unsprung_mass", 11.1365, 11.0, 19.0, "kg", "rear unsprung mass"),
-    Param("rear.tyre_rate", 198.864, 100.0, 200.0, "N/mm", "rear tyre vertical rate"),
-    Param("rear.spring_rate", 72.354, 15.0, 300.0, "N/mm", "rear spring"),
-    Param("rear.damping", 11702.4, 500.0, 12000.0, "N s/m", "rear damping at the wheel"),
-    Param("rear.a1", 12.021, 0.0, 300.0, "N/mm", "rear bump stop a1"),
-    Param("rear.a2", 7.10943, 0.0, 80.0, "N/mm^2", "rear bump stop a2"),
-    Param("rear.a3", 0.00705506, 0.0, 20.0, "N/mm^3", "rear bump stop a3"),
-    Param("rear.a4", 0.00033228, 0.0, 4.0, "N/mm^4", "rear bump stop a4"),
-    Param("F.c0", 1.35459, 0.5, 3.0, "-", "front-axle load coefficient at h = 0"),
-    Param("F.hf", -0.00112527, -0.06, 0.0, "1/mm", "front load vs front ride height"),
-    Param("F.hr", 0.00724116, -0.03, 0.03, "1/mm", "front load vs rear ride height (rake)"),
-    Param("F.hf2", -0.000431797, -0.002, 0.002, "1/mm^2", "front load curvature"),
-    Param("R.peak", 2.27333, 1.0, 3.0, "-", "rear-axle load coefficient at its peak"),
-    Param("R.h_peak", 15.857, 12.0, 24.0, "mm", "rear ride height of the rear-load peak"),
-    Param("R.hr2", -0.00101039, -0.004, -0.0001, "1/mm^2", "rear load curvature (diffuser)"),
-    Param("R.hf", 0.0145231, -0.03, 0.03, "1/mm", "rear load vs front ride height"),
+    Param("total_mass", 550.073, 550.0, 565.0, "kg", "total mass with driver and fuel"),
+    Param("pitch_inertia", 494.359, 380.0, 750.0, "kg m^2", "pitch inertia about the CG"),
+    Param("cg_to_front_axle", 1540.0, 1540.0, 1680.0, "mm", "a (40-45 % front weight)"),
+    Param("ride_height_front", 27.6115, 20.0, 40.0, "mm", "static front ride height"),
+    Param("front.unsprung_mass", 10.3741, 10.0, 17.0, "kg", "front unsprung mass"),
+    Param("front.tyre_rate", 103.418, 100.0, 200.0, "N/mm", "front tyre vertical rate"),
+    Param("front.spring_rate", 97.0177, 80.0, 250.0, "N/mm", "front spring"),
+    Param("front.damping", 2048.36, 1500.0, 6000.0, "N s/m", "front damping at the wheel"),
+    Param("front.a1", 82.6894, 0.0, 300.0, "N/mm", "front bump stop a1"),
+    Param("front.a2", 0.170188, 0.0, 80.0, "N/mm^2", "front bump stop a2"),
+    Param("front.a3", 0.00143603, 0.0, 20.0, "N/mm^3", "front bump stop a3"),
+    Param("front.a4", 0.387847, 0.0, 4.0, "N/mm^4", "front bump stop a4"),
+    Param("rear.unsprung_mass", 11.4861, 11.0, 19.0, "kg", "rear unsprung mass"),
+    Param("rear.tyre_rate", 185.406, 100.0, 200.0, "N/mm", "rear tyre vertical rate"),
+    Param("rear.spring_rate", 80.1419, 80.0, 250.0, "N/mm", "rear spring"),
+    Param("rear.damping", 4361.51, 1500.0, 6000.0, "N s/m", "rear damping at the wheel"),
+    Param("rear.a1", 4.45455, 0.0, 300.0, "N/mm", "rear bump stop a1"),
+    Param("rear.a2", 8e-09, 0.0, 80.0, "N/mm^2", "rear bump stop a2"),
+    Param("rear.a3", 2e-09, 0.0, 20.0, "N/mm^3", "rear bump stop a3"),
+    Param("rear.a4", 0.137463, 0.0, 4.0, "N/mm^4", "rear bump stop a4"),
+    Param("F.c0", 1.38222, 0.5, 3.0, "-", "front-axle load coefficient at h = 0"),
+    Param("F.hf", -0.0027507, -0.06, 0.0, "1/mm", "front load vs front ride height"),
+    Param("F.hr", 0.00366372, -0.03, 0.03, "1/mm", "front load vs rear ride height (rake)"),
+    Param("F.hf2", -0.000135922, -0.002, 0.002, "1/mm^2", "front load curvature"),
+    Param("R.peak", 2.31037, 1.0, 3.0, "-", "rear-axle load coefficient at its peak"),
+    Param("R.h_peak", 16.0482, 12.0, 24.0, "mm", "rear ride height of the rear-load peak"),
+    Param("R.hr2", -0.000842409, -0.004, -0.0001, "1/mm^2", "rear load curvature (diffuser)"),
+    Param("R.hf", 0.00879669, -0.03, 0.03, "1/mm", "rear load vs front ride height"),
 )
 NAMES = tuple(p.name for p in PARAMS)
 X0 = np.array([p.start for p in PARAMS])
@@ -143,6 +155,10 @@ FEB_MIN_DAMPING = 0.02         # front-end bounce below FEB_STABLE_TO
 FEB_STABLE_TO_KMH = 165.0
 FLOOR_CHECK_KMH = 245.0        # highest bundled circuit speed (circuit 4)
 MIN_RIDE_HEIGHT_MM = 2.0
+#: Damping ratio of every mode at rest, on the car and on all its Fig. 12 variants, at
+#: most this: a margin under the sanity limit (aeroride_cli.sanity.MAX_DAMPING_RATIO,
+#: 2), so the hinge penalty cannot leave the bundled car just past it.
+REST_DAMPING_MAX = sanity.MAX_DAMPING_RATIO - 0.1
 
 
 def aero_maps(d: dict[str, float]) -> tuple[dict[str, float], dict[str, float]]:
@@ -204,12 +220,18 @@ def _hinge(value: float, lower: float, upper: float, scale: float) -> float:
     return max(0.0, lower - value, value - upper) / scale
 
 
-def _emphasis(r: float, knee: float = 0.8, slope: float = 4.0) -> float:
+def _emphasis(r: float, knee: float = 0.8, slope: float = 4.0, far: float = 2.0) -> float:
     """A marker residual steepened past ``knee`` tolerances, so the fit pulls markers
-    inside their tolerance rather than spreading the error over all of them."""
-    if abs(r) <= knee:
+    inside their tolerance rather than spreading the error over all of them; past
+    ``far`` tolerances the slope is 1 again, so a marker the bounds put out of reach
+    (the sprung frequencies with F3 springs, docs/paper-reproduction.md) does not
+    outweigh the ones that can be met."""
+    a = abs(r)
+    if a <= knee:
         return r
-    return math.copysign(knee + slope * (abs(r) - knee), r)
+    if a <= far:
+        return math.copysign(knee + slope * (a - knee), r)
+    return math.copysign(knee + slope * (far - knee) + (a - far), r)
 
 
 def _variant_modes(setup: dict[str, Any]) -> list[Any]:
@@ -217,6 +239,17 @@ def _variant_modes(setup: dict[str, Any]) -> list[Any]:
     out = []
     for key in ("front-ride-height-plus", "rear-ride-height-38"):
         out.append(modes(car_from_dict(paper.variant_setup(setup, key), key), SETTINGS))
+    return out
+
+
+def _rest_damping(car: Any, setup: dict[str, Any], res: Any) -> list[float]:
+    """The highest damping ratio of any mode at rest, of the car and of each of its
+    Fig. 12 variants (what :func:`aeroride_cli.sanity.check_car` warns about)."""
+    out = [float(np.nanmax(res.modes.damping_ratio[0]))]     # res.modes.speed[0] == 0
+    for spec in paper.VARIANTS:
+        z = sanity.rest_modes(car_from_dict(paper.variant_setup(setup, spec.key),
+                                            spec.key)).damping_ratio[0]
+        out.append(float(np.nanmax(z)))
     return out
 
 
@@ -242,7 +275,7 @@ def cheap_residuals(x: np.ndarray) -> np.ndarray:
         car = car_from_dict(setup, "fit")
         res = modes(car, SETTINGS)
     except Exception:  # noqa: BLE001 - any failure is a bad point
-        return np.full(len(NUMERIC) + 18, 30.0)
+        return np.full(N_RESIDUALS, 30.0)
     ms = paper.quasi_static_markers(car, res, 0.0, 6.0) + paper.modal_markers(res)
     by = {m.key: m for m in ms}
     tr = res.trim
@@ -278,6 +311,8 @@ def cheap_residuals(x: np.ndarray) -> np.ndarray:
         z = mres.modes.damping_ratio
         r.append(_hinge(float(np.nanmin(z[early, 0])), FEB_MIN_DAMPING, np.inf, 0.01))
         r.append(_hinge(float(np.nanmin(z[:, 1:])), MIN_DAMPING, np.inf, 0.01))
+    for zeta in _rest_damping(car, setup, res):
+        r.append(_hinge(zeta, -np.inf, REST_DAMPING_MAX, 0.01))
     top = find_operating_point(car, np.array([FLOOR_CHECK_KMH / KMH]))
     h_min = min(float(np.nanmin(tr.ride_height_front)), float(np.nanmin(tr.ride_height_rear)),
                 float(top.ride_height_front[0]), float(top.ride_height_rear[0])) * 1e3
@@ -287,6 +322,12 @@ def cheap_residuals(x: np.ndarray) -> np.ndarray:
     out = np.asarray(r, dtype=float)
     out[~np.isfinite(out)] = 30.0
     return out
+
+
+#: Residuals of :func:`cheap_residuals`: the numeric markers, 4 sprung frequencies, 9
+#: aero limits, 2 damping floors on each of 3 cars, the rest damping of the car and its
+#: variants, floor contact and trim validity.
+N_RESIDUALS = len(NUMERIC) + 4 + 9 + 6 + 1 + len(paper.VARIANTS) + 2
 
 
 def _u(x: np.ndarray) -> np.ndarray:
@@ -310,9 +351,36 @@ def marker_score(x: np.ndarray) -> tuple[int, float]:
     return n, 0.5 * float(np.sum(r ** 2))
 
 
+def explore(x0: np.ndarray, evaluations: int, seed: int = 20171214,
+            log: Any = None) -> np.ndarray:
+    """A seeded (1+1) evolution strategy on the cheap cost (1/5th success rule, steps in
+    the unit box): the residuals jump where the two sprung modes swap names or a mode
+    crosses zero damping, and there the trust region of least squares collapses after a
+    few steps; random steps cross those jumps. Returns the best point."""
+    rng = np.random.default_rng(seed)
+    u = _u(x0)
+    f = 0.5 * float(np.sum(cheap_residuals(x0) ** 2))
+    sigma = 0.05
+    t = time.time()
+    for k in range(evaluations):
+        v = np.clip(u + rng.normal(0.0, sigma, u.size), 0.0, 1.0)
+        fv = 0.5 * float(np.sum(cheap_residuals(_x(v)) ** 2))
+        if fv <= f:
+            u, f = v, fv
+            sigma *= 1.5
+        else:
+            sigma *= 1.5 ** -0.25
+        sigma = min(max(sigma, 1e-3), 0.2)
+        if log is not None and (k + 1) % 1000 == 0:
+            log(f"explore, {k + 1} evaluations: cost {f:.3f} ({time.time() - t:.0f} s)")
+    return _x(u)
+
+
 def fit(restarts: int = 8, seed: int = 20171214, nfev: int = 150, stage2: bool = True,
-        candidates: int = 3, tries: int = 4, verbose: bool = True) -> np.ndarray:
-    """Stage 1: least squares from the start, then basin hopping (seeded restarts from
+        candidates: int = 3, tries: int = 4, verbose: bool = True,
+        explore_evaluations: int = 0) -> np.ndarray:
+    """Optional exploration (:func:`explore`) from the start. Stage 1: least squares
+    from the start (or the explored point), then basin hopping (seeded restarts from
     the best point). Stage 2: among the best stage-1 points and short polished
     perturbations of them, the one passing the most markers (ties: lowest cost)."""
     from scipy.optimize import least_squares
@@ -330,6 +398,11 @@ def fit(restarts: int = 8, seed: int = 20171214, nfev: int = 150, stage2: bool =
     best = _u(X0)
     best_cost = 0.5 * float(np.sum(cheap_residuals(X0) ** 2))
     log(f"start: cost {best_cost:.3f}")
+    explored: list[np.ndarray] = []
+    if explore_evaluations > 0:
+        best = _u(explore(X0, explore_evaluations, seed, log))
+        best_cost = 0.5 * float(np.sum(cheap_residuals(_x(best)) ** 2))
+        explored.append(best)
     found: list[tuple[float, np.ndarray]] = []
     for k in range(restarts + 1):
         u0 = best if k == 0 else np.clip(best + rng.normal(0.0, 0.06, best.size), 0, 1)
@@ -346,7 +419,8 @@ def fit(restarts: int = 8, seed: int = 20171214, nfev: int = 150, stage2: bool =
     for u in list(pool):
         for _ in range(tries):
             pool.append(polish(np.clip(u + rng.normal(0.0, 0.02, u.size), 0, 1), nfev // 4)[1])
-    pool.append(_u(X0))   # the start competes too: polishing can lose grid-sensitive markers
+    pool += explored      # so do the explored point ...
+    pool.append(_u(X0))   # ... and the start: polishing can lose grid-sensitive markers
     scored = []
     for i, u in enumerate(pool):
         n, c = marker_score(_x(u))
@@ -384,6 +458,11 @@ HEADER = """\
 #   suspension-to-tyre stiffness ratio about 1:1 at low speed (paper, section 3.1);
 #   the tyre deflections the paper publishes (15 / 18 mm at 230 km/h) with the
 #   downforce below then fix them.
+# - spring rates 80-250 N/mm and linear dampers 1500-6000 N s/m per corner (motion
+#   ratio 1, so at the wheel): the project's class estimate for Dallara-type F3 cars,
+#   springs of roughly 700-1400 lb/in (123-245 N/mm) and dampers of a few kN s/m per
+#   corner (not checked against a Dallara manual); every mode at rest is damped by
+#   less than 2 (no aeroride sanity warning).
 # - downforce: C_z S 2.5-3.5 m^2 at the static ride heights (F3 class; the paper's floor
 #   area estimate is 3.5 m^2, section 2.1), aerobalance 38-48 % at rest (F3/F4 aero
 #   books quote about 40 % front at the datum, e.g. the Tatuus T-421 manual), C_z on the
@@ -403,20 +482,29 @@ def yaml_text(setup: dict[str, Any]) -> str:
     # sprung-mass front share; unsprung masses sit on their axles
     wf = (s["sprung_mass"] * front_weight + 2 * f["unsprung_mass"]) / total
 
+    def num(v: float) -> str:
+        # YAML 1.1 (PyYAML) reads 8e-09 as a string: give the mantissa a point
+        t = f"{v:g}"
+        if "e" in t and "." not in t:
+            mantissa, exponent = t.split("e")
+            t = f"{mantissa}.0e{exponent}"
+        return t
+
     def coeffs(c: list[float]) -> str:
-        return "[" + ", ".join(f"{v:g}" for v in c) + "]"
+        return "[" + ", ".join(num(v) for v in c) + "]"
 
     def poly(p: dict[str, float]) -> str:
-        return "{" + ", ".join(f"{k}: {v:g}" for k, v in p.items()) + "}"
+        return "{" + ", ".join(f"{k}: {num(v)}" for k, v in p.items()) + "}"
 
     def axle(name: str, x: dict[str, Any], note: str) -> str:
         return (
             f"{name}:                         # per corner\n"
             f"  unsprung_mass: {x['unsprung_mass']:g}   # kg\n"
             f"  tyre_rate: {x['tyre_rate']:g}       # N/mm, vertical (fitted, 100-200)\n"
-            f"  spring_rate: {x['spring_rate']:g}     # N/mm at the spring (fitted)\n"
+            f"  spring_rate: {x['spring_rate']:g}     # N/mm at the spring (fitted, 80-250)\n"
             f"  motion_ratio: {x['motion_ratio']:g}       # wheel travel / spring travel\n"
-            f"  damping: {x['damping']:g}       # N s/m at the wheel, linear (fitted)\n"
+            f"  damping: {x['damping']:g}       # N s/m at the wheel, linear (fitted, "
+            "1500-6000)\n"
             f"  bump_stop:\n"
             f"    gap: {x['bump_stop']['gap']:g}                 # mm at the spring, from static"
             f" ({note})\n"
@@ -506,6 +594,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--no-stage2", action="store_true")
     ap.add_argument("--candidates", type=int, default=1)
     ap.add_argument("--tries", type=int, default=0)
+    ap.add_argument("--explore", type=int, default=0, metavar="N",
+                    help="N evaluations of a seeded random search from the start first")
     args = ap.parse_args(argv)
     warnings.filterwarnings("ignore", category=RuntimeWarning)
     if args.check:
@@ -514,7 +604,7 @@ def main(argv: list[str] | None = None) -> int:
         print_markers(read_yaml(SETUP))
         return 0
     x = fit(args.restarts, nfev=args.nfev, stage2=not args.no_stage2,
-            candidates=args.candidates, tries=args.tries)
+            candidates=args.candidates, tries=args.tries, explore_evaluations=args.explore)
     setup = setup_from(x)
     print("fitted parameters:")
     for p, v in zip(PARAMS, x, strict=True):

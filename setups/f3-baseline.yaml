@@ -21,6 +21,11 @@
 #   suspension-to-tyre stiffness ratio about 1:1 at low speed (paper, section 3.1);
 #   the tyre deflections the paper publishes (15 / 18 mm at 230 km/h) with the
 #   downforce below then fix them.
+# - spring rates 80-250 N/mm and linear dampers 1500-6000 N s/m per corner (motion
+#   ratio 1, so at the wheel): the project's class estimate for Dallara-type F3 cars,
+#   springs of roughly 700-1400 lb/in (123-245 N/mm) and dampers of a few kN s/m per
+#   corner (not checked against a Dallara manual); every mode at rest is damped by
+#   less than 2 (no aeroride sanity warning).
 # - downforce: C_z S 2.5-3.5 m^2 at the static ride heights (F3 class; the paper's floor
 #   area estimate is 3.5 m^2, section 2.1), aerobalance 38-48 % at rest (F3/F4 aero
 #   books quote about 40 % front at the datum, e.g. the Tatuus T-421 manual), C_z on the
@@ -28,33 +33,33 @@
 # - diffuser stall near 20 mm rear ride height (paper, Fig. 2 and section 3.1).
 #
 # Units: the setup-sheet units of docs/interface-spec.md (mm, N/mm, kg, per corner).
-# Total mass 550.0 kg with driver, 45.1 % on the front axle.
+# Total mass 550.1 kg with driver, 45.2 % on the front axle.
 name: F3 baseline
-sprung_mass: 507.576         # kg, with driver and fuel (total fitted, 550-565)
-pitch_inertia: 558.161       # kg m^2 about the sprung CG (fitted, 380-750)
+sprung_mass: 506.353         # kg, with driver and fuel (total fitted, 550-565)
+pitch_inertia: 494.359       # kg m^2 about the sprung CG (fitted, 380-750)
 wheelbase: 2800             # mm (Dallara F312)
-cg_to_front_axle: 1543.95    # mm (a), fitted within 40-45 % front weight
+cg_to_front_axle: 1540    # mm (a), fitted within 40-45 % front weight
 static_ride_height:            # mm at the axles, at rest
-  front: 24.462         # fitted (20-40)
+  front: 27.6115         # fitted (20-40)
   rear: 36             # paper: 36 mm
 front:                         # per corner
-  unsprung_mass: 10.0757   # kg
-  tyre_rate: 128.842       # N/mm, vertical (fitted, 100-200)
-  spring_rate: 22.1413     # N/mm at the spring (fitted)
+  unsprung_mass: 10.3741   # kg
+  tyre_rate: 103.418       # N/mm, vertical (fitted, 100-200)
+  spring_rate: 97.0177     # N/mm at the spring (fitted, 80-250)
   motion_ratio: 1       # wheel travel / spring travel
-  damping: 702.985       # N s/m at the wheel, linear (fitted)
+  damping: 2048.36       # N s/m at the wheel, linear (fitted, 1500-6000)
   bump_stop:
     gap: 0                 # mm at the spring, from static (paper: 0 mm, engaged from static)
-    coefficients: [50.8931, 0.859361, 1.1021e-09, 0.310856]   # a1..a4: N/mm, N/mm^2, N/mm^3, N/mm^4
+    coefficients: [82.6894, 0.170188, 0.00143603, 0.387847]   # a1..a4: N/mm, N/mm^2, N/mm^3, N/mm^4
 rear:                         # per corner
-  unsprung_mass: 11.1365   # kg
-  tyre_rate: 198.864       # N/mm, vertical (fitted, 100-200)
-  spring_rate: 72.354     # N/mm at the spring (fitted)
+  unsprung_mass: 11.4861   # kg
+  tyre_rate: 185.406       # N/mm, vertical (fitted, 100-200)
+  spring_rate: 80.1419     # N/mm at the spring (fitted, 80-250)
   motion_ratio: 1       # wheel travel / spring travel
-  damping: 11702.4       # N s/m at the wheel, linear (fitted)
+  damping: 4361.51       # N s/m at the wheel, linear (fitted, 1500-6000)
   bump_stop:
     gap: 6                 # mm at the spring, from static (paper: 6 mm)
-    coefficients: [12.021, 7.10943, 0.00705506, 0.00033228]   # a1..a4: N/mm, N/mm^2, N/mm^3, N/mm^4
+    coefficients: [4.45455, 8.0e-09, 2.0e-09, 0.137463]   # a1..a4: N/mm, N/mm^2, N/mm^3, N/mm^4
 aero:
   reference_area: 1          # m^2 (S); C_z below is C_z S
   air_density: 1.225         # kg/m^3
@@ -62,5 +67,5 @@ aero:
   # Fitted as a front-axle load map F and a rear-axle load map R with
   # C_z = F + R and C_m = -R; R peaks near the stall ride height, so below it
   # lowering the rear loses downforce (dC_z/dh_r > 0: diffuser stall).
-  cz: {c0: 3.37386, hf: 0.0133978, hr: 0.0392847, hf2: -0.000431797, hr2: -0.00101039, hfhr: 0}
-  cm: {c0: -2.01927, hf: -0.0145231, hr: -0.0320435, hf2: 0, hr2: 0.00101039, hfhr: 0}
+  cz: {c0: 3.47563, hf: 0.00604599, hr: 0.030702, hf2: -0.000135922, hr2: -0.000842409, hfhr: 0}
+  cm: {c0: -2.09341, hf: -0.00879669, hr: -0.0270383, hf2: 0, hr2: 0.000842409, hfhr: 0}

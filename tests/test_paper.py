@@ -34,11 +34,13 @@ ROOT = Path(__file__).resolve().parents[1]
 #: Markers that do not pass on the bundled car because of a documented conflict:
 #: key -> (the value documented in docs/paper-reproduction.md, tolerance of the check).
 DOCUMENTED: dict[str, tuple[float, float]] = {
-    "rear_tyre_deflection_230": (13.64, 0.05),      # mm (paper 18 +/- 2): conflict 1
-    "front_end_bounce_max": (5.15, 0.02),           # Hz (paper 5.5 +/- 0.3): conflict 1
-    "rear_end_bounce_max": (7.15, 0.02),            # Hz (paper 7.5 +/- 0.3): conflict 1
-    "pmi_rear_38_circuit1": (1.46, 0.02),           # PMI ratio (paper < 1): conflict 3
-    "rear_38_variance_drop": (0.97, 0.02),          # fall (paper: none): conflict 2
+    "rear_tyre_deflection_230": (15.12, 0.05),      # mm (paper 18 +/- 2): conflict 1
+    "front_end_bounce_min": (3.96, 0.02),           # Hz (paper 3.5 +/- 0.3): conflict 1
+    "rear_end_bounce_min": (3.82, 0.02),            # Hz (paper 6.3 +/- 0.3): conflict 1
+    "rear_end_bounce_max": (6.66, 0.02),            # Hz (paper 7.5 +/- 0.3): conflict 1
+    "front_end_bounce_unstable_speed": (219.0, 0.5),  # km/h (paper 180 +/- 15): conflict 6
+    "pmi_rear_38_circuit1": (1.14, 0.02),           # PMI ratio (paper < 1): conflict 3
+    "rear_38_variance_drop": (0.90, 0.02),          # fall (paper: none): conflict 2
 }
 
 
@@ -79,7 +81,7 @@ def test_conflict_notes_only_on_documented_markers(result: paper.MarkerResult) -
 
 def test_bundled_car_is_plausible_formula_3(run: paper.PaperRun) -> None:
     """The class limits of docs/paper-reproduction.md (the fit holds them as penalties,
-    so the car may sit just past one: C_z S 3.55 at rest, aerobalance 37.5 %)."""
+    so the car may sit just past one: C_z S 3.55 at rest, aerobalance 37.6 %)."""
     car = run.car
     total = car.sprung_mass + car.front.unsprung_mass + car.rear.unsprung_mass
     assert 545 <= total <= 570                         # kg with driver
@@ -95,6 +97,25 @@ def test_bundled_car_is_plausible_formula_3(run: paper.PaperRun) -> None:
     assert 2.5 <= cz[0] * car.aero.reference_area <= 3.6  # C_z S at rest [m^2]
     assert float(np.max(cz)) * car.aero.reference_area <= 3.9
     assert 0.37 <= trim.aerobalance[0] <= 0.48
+
+
+def test_bundled_cars_raise_no_sanity_warning() -> None:
+    """The calibration keeps every mode at rest damped by at most 2 (issue 6): neither
+    the bundled car nor any of its Fig. 12 variants gets a sanity warning."""
+    from aeroride_cli.sanity import check_car
+
+    assert check_car(load_setup(resolve_setup(None))) == []
+    for key, car in paper.load_variants().items():
+        assert check_car(car) == [], key
+
+
+def test_bundled_springs_and_dampers_are_formula_3() -> None:
+    """Spring rates 80-250 N/mm and dampers 1.5-6 kN s/m per corner (issue 6; the
+    bounds of scripts/calibrate_f3.py and docs/paper-reproduction.md)."""
+    setup = read_yaml(resolve_setup(None))
+    for side in ("front", "rear"):
+        assert 80.0 <= setup[side]["spring_rate"] <= 250.0, side
+        assert 1500.0 <= setup[side]["damping"] <= 6000.0, side
 
 
 def test_no_floor_contact_on_bundled_circuits() -> None:

@@ -3,54 +3,54 @@
 #     python scripts/calibrate_f3.py --write
 # from the baseline with aeroride_cli.paper.variant_setup; do not edit.
 name: F3 baseline [C_m +2 %]
-sprung_mass: 507.576
-pitch_inertia: 558.161
+sprung_mass: 506.353
+pitch_inertia: 494.359
 wheelbase: 2800.0
-cg_to_front_axle: 1543.95
+cg_to_front_axle: 1540.0
 static_ride_height:
-  front: 24.462
+  front: 27.6115
   rear: 36.0
 front:
-  unsprung_mass: 10.0757
-  tyre_rate: 128.842
-  spring_rate: 22.1413
+  unsprung_mass: 10.3741
+  tyre_rate: 103.418
+  spring_rate: 97.0177
   motion_ratio: 1.0
-  damping: 702.985
+  damping: 2048.36
   bump_stop:
     gap: 0.0
     coefficients:
-    - 50.8931
-    - 0.859361
-    - 1.1021e-09
-    - 0.310856
+    - 82.6894
+    - 0.170188
+    - 0.00143603
+    - 0.387847
 rear:
-  unsprung_mass: 11.1365
-  tyre_rate: 198.864
-  spring_rate: 72.354
+  unsprung_mass: 11.4861
+  tyre_rate: 185.406
+  spring_rate: 80.1419
   motion_ratio: 1.0
-  damping: 11702.4
+  damping: 4361.51
   bump_stop:
     gap: 6.0
     coefficients:
-    - 12.021
-    - 7.10943
-    - 0.00705506
-    - 0.00033228
+    - 4.45455
+    - 8.0e-09
+    - 2.0e-09
+    - 0.137463
 aero:
   reference_area: 1.0
   air_density: 1.225
   ride_height_reference: road
   cz:
-    c0: 3.37386
-    hf: 0.0133978
-    hr: 0.0392847
-    hf2: -0.000431797
-    hr2: -0.00101039
+    c0: 3.47563
+    hf: 0.00604599
+    hr: 0.030702
+    hf2: -0.000135922
+    hr2: -0.000842409
     hfhr: 0.0
   cm:
-    c0: -2.0596554
-    hf: -0.014813562
-    hr: -0.03268437
+    c0: -2.1352782
+    hf: -0.0089726238
+    hr: -0.027579066
     hf2: 0.0
-    hr2: 0.0010305978
+    hr2: 0.00085925718
     hfhr: 0.0
