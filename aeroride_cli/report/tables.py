@@ -1,5 +1,8 @@
 """Result tables (pandas) and JSON documents in the units of the command line.
 
+pandas is imported by the functions that build tables, not by this module, so the
+default ``aeroride pmi`` output (a summary and JSON) starts without it.
+
 This is the output edge: the library works in SI; here speeds become km/h, lengths
 mm, angles degrees, frequencies Hz, and the column names and JSON keys of
 ``docs/interface-spec.md`` are produced. Serialisation is deterministic: CSV floats
@@ -15,7 +18,6 @@ from collections.abc import Mapping, Sequence
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
-import pandas as pd
 
 from aeroride_cli.analysis import (
     BUMP_STOP_SOFTENING,
@@ -27,6 +29,8 @@ from aeroride_cli.analysis import (
 from aeroride_cli.model.modes import MODE_NAMES, unstable_ranges
 
 if TYPE_CHECKING:
+    import pandas as pd
+
     from aeroride_cli.analysis import FrequencyResponse, IndexResult, ModesResult, VarianceDensity
     from aeroride_cli.model.car import Settings
     from aeroride_cli.model.trim import TrimResult
@@ -215,6 +219,8 @@ def trim_table(trim: TrimResult, corners: int = 2) -> pd.DataFrame:
         not converge has NaN values and ``converged`` False. ``status`` names the
         failures of each speed (:func:`speed_status`), ``ok`` when there are none.
     """
+    import pandas as pd
+
     data: dict[str, Any] = {
         "speed_kmh": np.round(trim.speed * KMH, 9),
         "ride_height_front_mm": trim.ride_height_front * MM,
@@ -252,6 +258,8 @@ def modes_table(result: ModesResult) -> pd.DataFrame:
         :data:`~aeroride_cli.model.modes.MODE_NAMES`; every speed has its four rows,
         also one without a trim (missing values, ``status`` naming the failure).
     """
+    import pandas as pd
+
     m = result.modes
     n, k = m.frequency.shape
     names = list(MODE_NAMES[:k])
@@ -291,6 +299,8 @@ def response_table(result: FrequencyResponse) -> pd.DataFrame:
         row's speed, :func:`speed_status`). With several speeds, long form: a leading
         ``speed_kmh`` column and the rows of every speed one after the other.
     """
+    import pandas as pd
+
     mag = np.abs(result.gain)                     # (n, m, p)
     n, m_, _ = mag.shape
     data: dict[str, Any] = {}
@@ -325,6 +335,8 @@ def variance_density_table(vd: VarianceDensity, index: IndexResult) -> pd.DataFr
         ``converged``, and ``status`` naming the failures (:func:`speed_status`).
         Invalid speeds have empty variances.
     """
+    import pandas as pd
+
     from aeroride_cli.model.index import range_selection
     from aeroride_cli.model.road import road_class_gd0
 
@@ -540,6 +552,8 @@ def pmi_summary_table(doc: Mapping[str, Any]) -> pd.DataFrame:
     ``180-216 km/h``), ``excluded_speeds`` (reasons and ranges, e.g. ``floor contact at
     200-216 km/h``), empty when there are none.
     """
+    import pandas as pd
+
     row: dict[str, Any] = {}
     for key in _SUMMARY_KEYS:
         if key not in doc:
@@ -597,6 +611,8 @@ def pmi_summary_text(doc: Mapping[str, Any]) -> str:
 
 def to_csv(df: pd.DataFrame) -> str:
     """CSV text, floats as ``%.10g``, missing values empty, ``\\n`` line ends, no -0."""
+    import pandas as pd
+
     df = df.copy()
     for col in df.columns:
         if pd.api.types.is_float_dtype(df[col]):
