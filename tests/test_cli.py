@@ -146,6 +146,18 @@ def test_import_is_light() -> None:
                          check=True, env={**os.environ, "PYTHONPATH": ROOT})
     assert out.stdout.strip() == ""
 
+def test_default_pmi_run_needs_neither_pandas_nor_matplotlib() -> None:
+    """The main job's summary output (issue 4: `aeroride pmi` under 1.5 s wall) does not
+    pay for the table and plot libraries (~0.35 s and more of imports)."""
+    code = ("import sys; from typer.testing import CliRunner; from aeroride_cli.cli import app; "
+            "r = CliRunner().invoke(app, ['pmi', '--track', 'circuit1', '--jobs', '1']); "
+            "print(r.exit_code, ','.join(m for m in ('matplotlib', 'pandas') "
+            "if m in sys.modules))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         check=True, env={**os.environ, "PYTHONPATH": ROOT})
+    assert out.stdout.split() == ["0"]
+
+
 
 def test_module_entry_point_help() -> None:
     out = subprocess.run([sys.executable, "-m", "aeroride_cli", "--help"], capture_output=True,
