@@ -82,15 +82,7 @@ def coefficients(aero: AeroMap, hf: ArrayLike, hr: ArrayLike) -> AeroCoefficient
     ``[1, h_f, h_r, h_f^2, h_r^2, h_f h_r]`` with a coefficient matrix (same values
     as :func:`poly2`).
     """
-    hf, hr = np.broadcast_arrays(np.asarray(hf, dtype=float), np.asarray(hr, dtype=float))
-    basis = np.empty(hf.shape + (6,))
-    basis[..., 0] = 1.0
-    basis[..., 1] = hf
-    basis[..., 2] = hr
-    np.multiply(hf, hf, out=basis[..., 3])
-    np.multiply(hr, hr, out=basis[..., 4])
-    np.multiply(hf, hr, out=basis[..., 5])
-    out = basis @ _coefficient_matrix(aero)
+    out = monomials(hf, hr) @ coefficient_matrix(aero)
     cz, cz_f, cz_r = out[..., 0], out[..., 2], out[..., 4]
     if aero.cm is not None:
         cm, cm_f, cm_r = out[..., 1], out[..., 3], out[..., 5]
@@ -106,8 +98,21 @@ def coefficients(aero: AeroMap, hf: ArrayLike, hr: ArrayLike) -> AeroCoefficient
     return AeroCoefficients(cz, cz_f, cz_r, cm, cm_f, cm_r, ab, ab_f, ab_r)
 
 
+def monomials(hf: ArrayLike, hr: ArrayLike) -> FloatArray:
+    """``[1, h_f, h_r, h_f^2, h_r^2, h_f h_r]`` on a last axis of length 6."""
+    hf, hr = np.broadcast_arrays(np.asarray(hf, dtype=float), np.asarray(hr, dtype=float))
+    basis = np.empty(hf.shape + (6,))
+    basis[..., 0] = 1.0
+    basis[..., 1] = hf
+    basis[..., 2] = hr
+    np.multiply(hf, hf, out=basis[..., 3])
+    np.multiply(hr, hr, out=basis[..., 4])
+    np.multiply(hf, hr, out=basis[..., 5])
+    return basis
+
+
 @lru_cache(maxsize=256)
-def _coefficient_matrix(aero: AeroMap) -> FloatArray:
+def coefficient_matrix(aero: AeroMap) -> FloatArray:
     """(6, 6) matrix: monomials ``[1, hf, hr, hf^2, hr^2, hf hr]`` times it give
     ``[C_z, M, dC_z/dh_f, dM/dh_f, dC_z/dh_r, dM/dh_r]`` with ``M`` the second map
     (``cm`` or ``ab``)."""

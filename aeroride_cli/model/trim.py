@@ -92,17 +92,37 @@ class _Axles:
     mr: FloatArray
     corners: FloatArray
     kt: FloatArray
+    h0: FloatArray
+    #: (6, 6): monomials ``[1, hf, hr, hf^2, hr^2, hf hr]`` times it give the axle load
+    #: coefficients ``[L_f, L_r, dL_f/dh_f, dL_r/dh_f, dL_f/dh_r, dL_r/dh_r]`` with
+    #: ``L_f = C_z + C_m``, ``L_r = -C_m``; None for an ``ab`` map (not linear in it).
+    load_matrix: FloatArray | None
 
     @classmethod
     def of(cls, car: Car) -> _Axles:
         f, r = car.front, car.rear
         bc = np.array([f.bump_coefficients, r.bump_coefficients], dtype=float)  # (2, 4)
+        load = None
+        if car.aero.cm is not None:
+            to_loads = np.kron(np.eye(3), np.array([[1.0, 0.0], [1.0, -1.0]]))
+            load = _aero.coefficient_matrix(car.aero) @ to_loads
         return cls(rate=np.array([f.spring_rate, r.spring_rate]),
                    gap=np.array([f.bump_gap, r.bump_gap]),
                    a1=bc[:, 0], a2=bc[:, 1], a3=bc[:, 2], a4=bc[:, 3],
                    mr=np.array([f.motion_ratio, r.motion_ratio]),
                    corners=np.array([f.corners, r.corners], dtype=float),
-                   kt=np.array([f.tyre_rate, r.tyre_rate]))
+                   kt=np.array([f.tyre_rate, r.tyre_rate]),
+                   h0=np.array([car.ride_height_front, car.ride_height_rear]),
+                   load_matrix=load)
+
+    def loads(self, car: Car, h: FloatArray) -> FloatArray:
+        """Axle load coefficients and their ride-height derivatives (n, 6), see
+        :attr:`load_matrix`."""
+        if self.load_matrix is not None:
+            return _aero.monomials(h[:, 0], h[:, 1]) @ self.load_matrix
+        c = _aero.coefficients(car.aero, h[:, 0], h[:, 1])
+        return np.stack([c.cz + c.cm, -c.cm, c.cz_hf + c.cm_hf, -c.cm_hf,
+                         c.cz_hr + c.cm_hr, -c.cm_hr], axis=1)
 
     def force_rate(self, x: FloatArray) -> tuple[FloatArray, FloatArray]:
         """Wheel force and rate of both axles for travels ``x`` of shape (n, 2)."""
@@ -127,20 +147,17 @@ class _Axles:
 def _residual(car: Car, ax: _Axles, qs: FloatArray, x: FloatArray
               ) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
     """Residuals (n, 2), Jacobian (n, 2, 2), ride heights (n, 2) and ``dr/dqs`` (n, 2)
-    of the trim equations."""
+    of the trim equations ``r = F_w(x) - qs L(h(x))``."""
     fw, kw = ax.force_rate(x)
-    h = np.array([car.ride_height_front, car.ride_height_rear]) - x - fw / ax.kt
-    dh = -(1.0 + kw / ax.kt)
-    c = _aero.coefficients(car.aero, h[:, 0], h[:, 1])
-    r_q = np.empty_like(x)
-    r_q[:, 0] = -(c.cz + c.cm)
-    r_q[:, 1] = c.cm
+    h = ax.h0 - x - fw / ax.kt
+    dh = -(1.0 + kw / ax.kt)                         # dh_j / dx_j
+    lo = ax.loads(car, h)
+    r_q = -lo[:, :2]
     r = fw + qs[:, None] * r_q
-    jac = np.empty(x.shape + (2,))
-    jac[:, 0, 0] = kw[:, 0] - qs * (c.cz_hf + c.cm_hf) * dh[:, 0]
-    jac[:, 0, 1] = -qs * (c.cz_hr + c.cm_hr) * dh[:, 1]
-    jac[:, 1, 0] = qs * c.cm_hf * dh[:, 0]
-    jac[:, 1, 1] = kw[:, 1] + qs * c.cm_hr * dh[:, 1]
+    # dL_a/dh_j as (n, load a, height j), times dh_j: jac = diag(kw) - qs dL/dh dh/dx
+    jac = lo[:, 2:].reshape(-1, 2, 2).transpose(0, 2, 1) * (-qs[:, None, None] * dh[:, None, :])
+    jac[:, 0, 0] += kw[:, 0]
+    jac[:, 1, 1] += kw[:, 1]
     return r, jac, h, r_q
 
 
