@@ -258,13 +258,15 @@ def variance_density(model: LinearModel, gd0: float, band: tuple[float, float] =
     # points on the last axis (no per-point gathers of residues).
     live = np.flatnonzero(counts)
     live = live[np.argsort(-counts[live], kind="stable")]
-    # Real form of the residues: r2 @ [g_re; g_im] = [Re P; Im P; Re Q; Im Q].
+    # Real form of the residues and D: r2 @ [g_re; g_im; 1] = [Re P; Im P; Re Q; Im Q].
     rf, rr = form.res_f, form.res_r                                   # (n, p, 8)
+    zero = np.zeros(rf.shape[:2] + (1,))
+    df, dr = form.D[:, :, 0, None], form.D[:, :, 1, None]
     r2 = np.concatenate([
-        np.concatenate([rf.real, -rf.imag], axis=2),
-        np.concatenate([rf.imag, rf.real], axis=2),
-        np.concatenate([rr.real, -rr.imag], axis=2),
-        np.concatenate([rr.imag, rr.real], axis=2)], axis=1)          # (n, 4p, 16)
+        np.concatenate([rf.real, -rf.imag, df], axis=2),
+        np.concatenate([rf.imag, rf.real, zero], axis=2),
+        np.concatenate([rr.real, -rr.imag, dr], axis=2),
+        np.concatenate([rr.imag, rr.real, zero], axis=2)], axis=1)    # (n, 4p, 17)
     scale = gd0 * (v * N0) ** waviness / np.where(v > 0, v, 1.0)     # G_zr = scale f^-w
     for grp in np.array_split(live, max(1, -(-live.size // _GROUP))):
         b = grp.size
@@ -290,8 +292,9 @@ def variance_density(model: LinearModel, gd0: float, band: tuple[float, float] =
         # arithmetic, then one real matrix product for the real and imaginary parts.
         pole = form.poles[grp]
         sigma = pole.real[:, :, None]
-        g = np.empty((b, 16, m))
-        d = np.subtract(omega[:, None, :], pole.imag[:, :, None], out=g[:, 8:])
+        g = np.empty((b, 17, m))
+        g[:, 16] = 1.0                                                # the D terms
+        d = np.subtract(omega[:, None, :], pole.imag[:, :, None], out=g[:, 8:16])
         inv = d * d
         inv += sigma * sigma
         np.divide(-1.0, inv, out=inv)
@@ -299,8 +302,6 @@ def variance_density(model: LinearModel, gd0: float, band: tuple[float, float] =
         d *= inv
         pq = r2[grp] @ g                                              # (b, 4p, m)
         pr, pi_, qr, qi = (pq[:, k * p:(k + 1) * p] for k in range(4))
-        pr += form.D[grp][:, :, 0, None]
-        qr += form.D[grp][:, :, 1, None]
         for i in np.flatnonzero(form.direct[grp]):
             P_i, Q_i = _direct(form, int(grp[i]), omega[i])
             pr[i], pi_[i], qr[i], qi[i] = P_i.real.T, P_i.imag.T, Q_i.real.T, Q_i.imag.T
