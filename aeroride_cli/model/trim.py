@@ -12,6 +12,7 @@ grid from the nearest converged lower speed, in sub-steps.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -98,19 +99,29 @@ class _Axles:
     #: ``L_f = C_z + C_m``, ``L_r = -C_m``; None for an ``ab`` map (not linear in it).
     load_matrix: FloatArray | None
 
+    force_scale: FloatArray   # corners / motion ratio
+    rate_scale: FloatArray    # corners / motion ratio^2
+
     @classmethod
     def of(cls, car: Car) -> _Axles:
+        """The stacked parameters of ``car`` (cached: a sweep worker builds them once)."""
+        return _axles_of(car)
+
+    @classmethod
+    def build(cls, car: Car) -> _Axles:
         f, r = car.front, car.rear
         bc = np.array([f.bump_coefficients, r.bump_coefficients], dtype=float)  # (2, 4)
         load = None
         if car.aero.cm is not None:
             to_loads = np.kron(np.eye(3), np.array([[1.0, 0.0], [1.0, -1.0]]))
             load = _aero.coefficient_matrix(car.aero) @ to_loads
+        mr = np.array([f.motion_ratio, r.motion_ratio])
+        corners = np.array([f.corners, r.corners], dtype=float)
         return cls(rate=np.array([f.spring_rate, r.spring_rate]),
                    gap=np.array([f.bump_gap, r.bump_gap]),
                    a1=bc[:, 0], a2=bc[:, 1], a3=bc[:, 2], a4=bc[:, 3],
-                   mr=np.array([f.motion_ratio, r.motion_ratio]),
-                   corners=np.array([f.corners, r.corners], dtype=float),
+                   mr=mr, corners=corners, force_scale=corners / mr,
+                   rate_scale=corners / mr**2,
                    kt=np.array([f.tyre_rate, r.tyre_rate]),
                    h0=np.array([car.ride_height_front, car.ride_height_rear]),
                    load_matrix=load)
@@ -135,13 +146,11 @@ class _Axles:
         k = self.rate + on * (self.a1 + e * (2.0 * a2 + e * (3.0 * a3 + e * (4.0 * a4))))
         return f * self.force_scale, k * self.rate_scale
 
-    @property
-    def force_scale(self) -> FloatArray:
-        return self.corners / self.mr
 
-    @property
-    def rate_scale(self) -> FloatArray:
-        return self.corners / self.mr**2
+
+@lru_cache(maxsize=32)
+def _axles_of(car: Car) -> _Axles:
+    return _Axles.build(car)
 
 
 def _residual(car: Car, ax: _Axles, qs: FloatArray, x: FloatArray
