@@ -28,7 +28,7 @@ _TOL = 1e-9      # [m] Newton step tolerance (quadratic convergence: the error a
 _MAX_STEP = 5e-3  # [m] Newton step limit per iteration
 _MAX_ITER = 80
 _STAGES = (0.5, 1.0)
-_STAGE_TOL = 1e-4  # [m] intermediate stages only need to stay on the branch
+_STAGE_TOL = 1e-3  # [m] intermediate stages only need to stay on the branch
 
 
 @dataclass(frozen=True)
