@@ -156,6 +156,16 @@ def main() -> None:
         print(f"speed-up: {t_base / t_ours:.1f} x")
         print(f"PMI ours {ours:.6e}, baseline {base:.6e}, baseline error "
               f"{(base / ours - 1) * 100:+.2f} %")
+        # The same comparison on a lightly damped platform (dampers at 10 %), where the
+        # resonance peaks are far narrower than the baseline's log grid.
+        from dataclasses import replace
+
+        light = car.replace(front=replace(car.front, damping=0.1 * car.front.damping),
+                            rear=replace(car.rear, damping=0.1 * car.rear.damping))
+        ours_l = pmi(light, track, settings).pmi
+        base_l = baseline_pmi(light, track, settings)
+        print(f"dampers at 10 %: PMI ours {ours_l:.6e}, baseline {base_l:.6e}, baseline "
+              f"error {(base_l / ours_l - 1) * 100:+.2f} %")
 
     if args.cli:
         times = []
