@@ -147,7 +147,6 @@ class _Axles:
         return f * self.force_scale, k * self.rate_scale
 
 
-
 @lru_cache(maxsize=32)
 def _axles_of(car: Car) -> _Axles:
     return _Axles.build(car)
@@ -292,7 +291,7 @@ def _trim_result(car: Car, v: FloatArray, qs: FloatArray, x: FloatArray,
     ax = _Axles.of(car)
     fw, kw = ax.force_rate(x)
     d = fw / ax.kt                                   # tyre deflections
-    h = np.array([car.ride_height_front, car.ride_height_rear]) - x - d
+    h = ax.h0 - x - d
     hf, hr = h[:, 0], h[:, 1]
     df, dr = d[:, 0], d[:, 1]
     c = _aero.coefficients(car.aero, hf, hr)
