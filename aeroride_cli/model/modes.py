@@ -149,13 +149,11 @@ def eigen(A: FloatArray) -> tuple[ComplexArray, ComplexArray]:
     """Batched eigen-decomposition of finite matrices; NaN for non-finite ones."""
     n, k = A.shape[0], A.shape[-1]
     ok = np.all(np.isfinite(A), axis=(1, 2))
-    if n and np.all(ok):
-        lam_all, vec_all = np.linalg.eig(A)
-        return lam_all.astype(complex), vec_all.astype(complex)
     lam = np.full((n, k), np.nan + 0j)
     vec = np.full((n, k, k), np.nan + 0j)
     if np.any(ok):
-        lam[ok], vec[ok] = np.linalg.eig(A[ok])
+        sel = slice(None) if np.all(ok) else ok        # no masked copy when all are finite
+        lam[sel], vec[sel] = np.linalg.eig(A[sel])
     return lam, vec
 
 

@@ -81,17 +81,13 @@ def modal_form(model: LinearModel,
     n = model.speed.size
     ok = np.all(np.isfinite(lam), axis=1)
     direct = np.zeros(n, dtype=bool)
-    if n and np.all(ok):
-        vinv = np.linalg.inv(vec)
-        cond = np.abs(vec).sum(axis=1).max(axis=1) * np.abs(vinv).sum(axis=1).max(axis=1)
-        direct = ~(cond < _COND_LIMIT)                  # 1-norm condition number
-    else:
-        vinv = np.full_like(vec, np.nan)
-    if np.any(ok) and not np.all(ok):
-        vinv[ok] = np.linalg.inv(vec[ok])
-        cond = (np.abs(vec[ok]).sum(axis=1).max(axis=1)
-                * np.abs(vinv[ok]).sum(axis=1).max(axis=1))     # 1-norm condition number
-        direct[np.flatnonzero(ok)[~(cond < _COND_LIMIT)]] = True
+    vinv = np.full_like(vec, np.nan)
+    if np.any(ok):
+        sel = slice(None) if np.all(ok) else ok        # no masked copy when all are finite
+        vinv[sel] = np.linalg.inv(vec[sel])
+        cond = (np.abs(vec[sel]).sum(axis=1).max(axis=1)
+                * np.abs(vinv[sel]).sum(axis=1).max(axis=1))    # 1-norm condition number
+        direct[sel] = ~(cond < _COND_LIMIT)
     w = vinv @ model.B                                  # (n, 8, 2)
     cv = model.C @ vec                                  # (n, p, 8)
     res_f = cv * w[:, None, :, 0]
