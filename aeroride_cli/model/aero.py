@@ -14,7 +14,7 @@ from functools import lru_cache
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from aeroride_cli.model.car import AeroMap, Poly2
+from aeroride_cli.model.car import AeroMap
 
 FloatArray = NDArray[np.float64]
 
@@ -31,28 +31,6 @@ def dynamic_pressure(speed: ArrayLike, air_density: float = 1.225) -> FloatArray
     """
     v = np.asarray(speed, dtype=float)
     return 0.5 * air_density * v * v
-
-
-def poly2(p: Poly2, hf: ArrayLike, hr: ArrayLike) -> tuple[FloatArray, FloatArray, FloatArray]:
-    """Value and first derivatives of a quadratic ride-height map.
-
-    Parameters
-    ----------
-    p : Poly2
-    hf, hr : array_like
-        Front and rear ride height. [m]
-
-    Returns
-    -------
-    value, d_dhf, d_dhr : numpy.ndarray
-        ``C``, ``dC/dh_f`` [1/m] and ``dC/dh_r`` [1/m].
-    """
-    hf = np.asarray(hf, dtype=float)
-    hr = np.asarray(hr, dtype=float)
-    val = p.c0 + p.hf * hf + p.hr * hr + p.hf2 * hf * hf + p.hr2 * hr * hr + p.hfhr * hf * hr
-    d_hf = p.hf + 2 * p.hf2 * hf + p.hfhr * hr
-    d_hr = p.hr + 2 * p.hr2 * hr + p.hfhr * hf
-    return val, d_hf, d_hr
 
 
 @dataclass(frozen=True)
@@ -79,8 +57,7 @@ def coefficients(aero: AeroMap, hf: ArrayLike, hr: ArrayLike) -> AeroCoefficient
     With an ``ab`` map, ``C_m = (AB - 1) C_z``; with a ``cm`` map,
     ``AB = 1 + C_m / C_z`` (undefined, NaN, where ``C_z = 0``).
     Both maps and their derivatives come from one product of the monomials
-    ``[1, h_f, h_r, h_f^2, h_r^2, h_f h_r]`` with a coefficient matrix (same values
-    as :func:`poly2`).
+    ``[1, h_f, h_r, h_f^2, h_r^2, h_f h_r]`` with :func:`coefficient_matrix`.
     """
     out = monomials(hf, hr) @ coefficient_matrix(aero)
     cz, cz_f, cz_r = out[..., 0], out[..., 2], out[..., 4]
@@ -118,14 +95,11 @@ def coefficient_matrix(aero: AeroMap) -> FloatArray:
     (``cm`` or ``ab``)."""
     second = aero.cm if aero.cm is not None else aero.ab
     assert second is not None
-    cols = []
-    for p in (aero.cz, second):
-        cols.append((p.c0, p.hf, p.hr, p.hf2, p.hr2, p.hfhr))
-    for p in (aero.cz, second):
-        cols.append((p.hf, 2 * p.hf2, p.hfhr, 0.0, 0.0, 0.0))
-    m = np.array(cols).T
-    d_hr = np.array([(p.hr, p.hfhr, 2 * p.hr2, 0.0, 0.0, 0.0) for p in (aero.cz, second)]).T
-    out = np.concatenate([m, d_hr], axis=1)
+    maps = (aero.cz, second)
+    cols = ([(p.c0, p.hf, p.hr, p.hf2, p.hr2, p.hfhr) for p in maps]          # C
+            + [(p.hf, 2 * p.hf2, p.hfhr, 0.0, 0.0, 0.0) for p in maps]        # dC/dh_f
+            + [(p.hr, p.hfhr, 2 * p.hr2, 0.0, 0.0, 0.0) for p in maps])       # dC/dh_r
+    out = np.array(cols).T
     out.setflags(write=False)
     return out
 

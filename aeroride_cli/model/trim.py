@@ -91,7 +91,6 @@ class _Axles:
     a3: FloatArray
     a4: FloatArray
     mr: FloatArray
-    corners: FloatArray
     kt: FloatArray
     h0: FloatArray
     #: (6, 6): monomials ``[1, hf, hr, hf^2, hr^2, hf hr]`` times it give the axle load
@@ -120,7 +119,7 @@ class _Axles:
         return cls(rate=np.array([f.spring_rate, r.spring_rate]),
                    gap=np.array([f.bump_gap, r.bump_gap]),
                    a1=bc[:, 0], a2=bc[:, 1], a3=bc[:, 2], a4=bc[:, 3],
-                   mr=mr, corners=corners, force_scale=corners / mr,
+                   mr=mr, force_scale=corners / mr,
                    rate_scale=corners / mr**2,
                    kt=np.array([f.tyre_rate, r.tyre_rate]),
                    h0=np.array([car.ride_height_front, car.ride_height_rear]),
