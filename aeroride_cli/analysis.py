@@ -9,7 +9,9 @@ and integrates each car once.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+import math
+from dataclasses import dataclass, field, replace
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -17,7 +19,7 @@ from numpy.typing import NDArray
 from aeroride_cli.model.car import Car, Settings, Track, speed_grid
 from aeroride_cli.model.index import damping_crossings, on_grid, range_selection, speed_index
 from aeroride_cli.model.linearise import OUTPUTS, LinearModel, linearize
-from aeroride_cli.model.modes import Modes, eigen, modal_analysis, unstable_ranges
+from aeroride_cli.model.modes import Modes, eigen, modal_analysis
 from aeroride_cli.model.response import frequency_response, modal_form
 from aeroride_cli.model.response import variance_density as _variance_density
 from aeroride_cli.model.road import road_class_gd0
@@ -33,12 +35,31 @@ INDEX_OUTPUTS = ("pitch_moment", "aerobalance")
 #: reported as grid-dependent.
 GRID_DEPENDENCE_LIMIT = 0.01
 
-#: Names of the per-speed computation failures, as every output writes them.
+#: Names of the per-speed computation failures, as every output writes them (the
+#: ``status`` column of the tables).
 NOT_CONVERGED = "trim not converged"
 FLOOR_CONTACT = "floor contact"
 BUMP_STOP_SOFTENING = "bump stop past its monotonic range"
+TYRE_LIFT = "tyre lift"
+BUMP_STOP_TENSION = "bump stop in tension"
 UNSTABLE = "unstable"
 NON_FINITE = "non-finite result"
+
+#: Why a speed is left out of an index: JSON ``reason`` code -> words for people. A
+#: trim past a bump stop's monotonic range is ``trim_failed``: it is not a trim of the
+#: bump stop the polynomial describes.
+EXCLUSION_REASONS: dict[str, str] = {
+    "trim_failed": "trim failed",
+    "floor_contact": "floor contact",
+    "tyre_lift": "tyre lift",
+    "bump_stop_tension": "bump stop in tension",
+    "not_finite": "non-finite result",
+}
+
+#: Fields of :class:`IndexResult` that are numbers to compare; all of them are None
+#: when the index is incomplete (:func:`withhold_incomplete`).
+COMPARABLE_FIELDS: tuple[str, ...] = ("pmi", "abi", "pmi_half_step", "abi_half_step",
+                                      "pmi_normalised", "abi_normalised")
 
 
 def analysis_speeds(settings: Settings, tracks: tuple[Track, ...] = (),
@@ -222,16 +243,32 @@ def concat_densities(parts: list[VarianceDensity]) -> VarianceDensity:
 class IndexResult:
     """PMI and ABI of one car on one track.
 
+    The index is **complete** when every speed of the range it integrates (the grid
+    speeds, the range ends and the half-step speeds of its grid check) was evaluated.
+    When it is not, every field of :data:`COMPARABLE_FIELDS` is None and only the
+    integrals over the evaluated speeds (``pmi_partial``, ``abi_partial``) are given.
+
     Attributes
     ----------
-    pmi : [N^2 m^2 m/s];  abi : [m/s];  the ``*_half_step`` ones at half the step.
+    pmi : [N^2 m^2 m/s] or None;  abi : [m/s] or None;  the ``*_half_step`` ones at half
+        the step. None when incomplete.
+    pmi_partial, abi_partial : the integrals over the evaluated speeds (NaN when fewer
+        than two); equal to ``pmi``, ``abi`` when complete.
+    complete : every speed of the range was evaluated.
+    coverage : fraction of the range's speeds evaluated. [-]
     speed, pitch_moment_var, aerobalance_var : the density used (grid speeds in range).
         [m/s, N^2 m^2, -]
     unstable_speeds, floor_contact_speeds : in range, on the grid. [m/s]
-    excluded_speeds : in range, left out of the index, with a reason each. [m/s]
+    excluded_speeds : in range (grid and half-step speeds), left out of the index, with
+        a reason code of :data:`EXCLUSION_REASONS` each. [m/s]
+    step : the grid step; the half-step speeds are ``step / 2`` apart. [m/s]
     grid_dependent : the index changes by more than 1 % at half the step, or a
-        damping ratio crosses zero in range.
+        damping ratio crosses zero in range; after :func:`normalise`, also when the
+        baseline's index is grid-dependent.
+    half_step_change : relative change of the (partial) PMI at half the step. [-]
     damping_crossings : speeds in range where a damping ratio changes sign. [m/s]
+    baseline_grid_dependent : the baseline's index is grid-dependent (after
+        :func:`normalise`).
     """
 
     car: str
@@ -239,72 +276,128 @@ class IndexResult:
     speed_min: float
     speed_max: float
     road_class: str
-    pmi: float
-    abi: float
-    pmi_half_step: float
-    abi_half_step: float
+    pmi: float | None
+    abi: float | None
+    pmi_half_step: float | None
+    abi_half_step: float | None
+    pmi_partial: float
+    abi_partial: float
+    complete: bool
+    coverage: float
     speed: FloatArray
     pitch_moment_var: FloatArray
     aerobalance_var: FloatArray
     unstable_speeds: FloatArray
     floor_contact_speeds: FloatArray
     excluded_speeds: tuple[tuple[float, str], ...]
+    step: float
     damping_crossings: tuple[float, ...]
     grid_dependent: bool
+    half_step_change: float = float("nan")
     pmi_normalised: float | None = None
     abi_normalised: float | None = None
+    baseline_grid_dependent: bool = False
 
     @property
     def warnings(self) -> list[str]:
-        """Human-readable warnings about this index."""
+        """Human-readable warnings about this index: grid dependence, then one line per
+        kind of exclusion with its speed ranges, then incompleteness."""
         out = []
         if self.grid_dependent:
-            rel = (self.pmi_half_step / self.pmi - 1) * 100 if self.pmi else float("nan")
-            msg = (f"index is grid-dependent: PMI changes by {rel:+.1f} % at half the speed "
-                   "step")
-            if self.damping_crossings:
-                kmh = ", ".join(f"{v * 3.6:.1f}" for v in self.damping_crossings)
-                msg += f"; a damping ratio crosses zero at {kmh} km/h"
-            out.append(msg)
-        if self.excluded_speeds:
-            out.append(f"{len(self.excluded_speeds)} speed(s) excluded from the index: "
-                       + excluded_text(self.speed, self.excluded_speeds))
+            parts = []
+            if self.half_step_change > GRID_DEPENDENCE_LIMIT or self.damping_crossings:
+                msg = ("index is grid-dependent: PMI changes by "
+                       f"{self.half_step_change * 100:+.1f} % at half the speed step")
+                if not math.isfinite(self.half_step_change):
+                    msg = "index is grid-dependent"
+                if self.damping_crossings:
+                    kmh = ", ".join(f"{v * 3.6:.1f}" for v in self.damping_crossings)
+                    msg += f"; a damping ratio crosses zero at {kmh} km/h"
+                parts.append(msg)
+            if self.baseline_grid_dependent:
+                parts.append("the baseline's index is grid-dependent: the normalised values "
+                             "depend on the speed step")
+            out += parts
+        for code, text in excluded_ranges(self.excluded_speeds, self.step).items():
+            n = sum(1 for _, r in self.excluded_speeds if r == code)
+            out.append(f"{n} speed(s) excluded from the index ({code}): "
+                       f"{EXCLUSION_REASONS[code]} at {text}")
+        if not self.complete:
+            out.append(f"incomplete index of {self.car!r} on {self.track!r} (coverage "
+                       f"{self.coverage * 100:.1f} %): pmi, abi and every normalised value "
+                       "are null; pmi_partial and abi_partial integrate the evaluated "
+                       "speeds only and must not be compared")
         return out
 
 
-def excluded_text(speed: FloatArray, excluded: tuple[tuple[float, str], ...]) -> str:
-    """``"floor contact at 200-216 km/h; trim not converged at 180 km/h"``.
+def excluded_ranges(excluded: tuple[tuple[float, str], ...], step: float
+                    ) -> dict[str, str]:
+    """``{"floor_contact": "200-216 km/h", ...}``: the speed ranges of each reason, in the
+    order of :data:`EXCLUSION_REASONS`.
 
     Parameters
     ----------
-    speed : numpy.ndarray
-        The speeds the excluded ones are among (:attr:`IndexResult.speed`), for
-        contiguous ranges. [m/s]
-    excluded : tuple of (speed [m/s], reason)
+    excluded : tuple of (speed [m/s], reason code)
         As :attr:`IndexResult.excluded_speeds`.
+    step : float
+        The grid step; excluded speeds at most ``step / 2`` apart (the half-step
+        spacing) form one range. [m/s]
     """
-    v = np.asarray(speed, dtype=float)
-    parts = []
-    for reason in dict.fromkeys(r for _, r in excluded):
-        mask = np.zeros(v.size, dtype=bool)
-        for x, r in excluded:
-            if r == reason:
-                mask |= np.abs(v - x) < 1e-9
-        ranges = [f"{lo * 3.6:.12g}" if hi == lo else f"{lo * 3.6:.12g}-{hi * 3.6:.12g}"
-                  for lo, hi in unstable_ranges(v, mask)]
-        parts.append(f"{reason} at {', '.join(ranges)} km/h")
-    return "; ".join(parts)
+    out = {}
+    gap = step / 2 * (1 + 1e-6)
+    for reason in sorted({r for _, r in excluded}, key=list(EXCLUSION_REASONS).index):
+        v = sorted(x for x, r in excluded if r == reason)
+        ranges = []
+        lo = prev = v[0]
+        for x in v[1:]:
+            if x - prev > gap:
+                ranges.append((lo, prev))
+                lo = x
+            prev = x
+        ranges.append((lo, prev))
+        out[reason] = ", ".join(f"{a * 3.6:.12g}" if a == b else f"{a * 3.6:.12g}-{b * 3.6:.12g}"
+                                for a, b in ranges) + " km/h"
+    return out
 
 
-def _reason(vd: VarianceDensity, i: int) -> str:
-    """Why speed ``i`` is not valid: the first of the failures that holds."""
-    if not vd.converged[i]:
-        return NOT_CONVERGED
-    if vd.floor_contact[i]:
-        return FLOOR_CONTACT
-    if vd.bump_stop_softening[i]:
-        return BUMP_STOP_SOFTENING
-    return NON_FINITE
+def excluded_text(excluded: tuple[tuple[float, str], ...], step: float) -> str:
+    """``"floor contact at 200-216 km/h; trim failed at 180 km/h"``, reasons in the order
+    of :data:`EXCLUSION_REASONS` (:func:`excluded_ranges`)."""
+    return "; ".join(f"{EXCLUSION_REASONS[r]} at {text}"
+                     for r, text in excluded_ranges(excluded, step).items())
+
+
+def exclusion_reasons(vd: VarianceDensity) -> list[str]:
+    """Per speed of ``vd``: ``""`` when valid, else the reason code of
+    :data:`EXCLUSION_REASONS` (the first that holds, in the order failed trim, floor
+    contact, tyre lift, bump stop in tension, past the bump stop's monotonic range
+    (``trim_failed``), not finite)."""
+    t = vd.trim
+    out = []
+    for i in range(vd.speed.size):
+        if vd.valid[i]:
+            out.append("")
+        elif not vd.converged[i]:
+            out.append("trim_failed")
+        elif vd.floor_contact[i]:
+            out.append("floor_contact")
+        elif t.tyre_lift[i]:
+            out.append("tyre_lift")
+        elif t.bump_stop_tension[i]:
+            out.append("bump_stop_tension")
+        elif vd.bump_stop_softening[i]:
+            out.append("trim_failed")
+        else:
+            out.append("not_finite")
+    return out
+
+
+def withhold_incomplete(result: IndexResult) -> IndexResult:
+    """``result`` with every field of :data:`COMPARABLE_FIELDS` None when incomplete."""
+    if result.complete:
+        return result
+    nulls: dict[str, Any] = dict.fromkeys(COMPARABLE_FIELDS)
+    return replace(result, **nulls)
 
 
 def index_from_density(vd: VarianceDensity, track: Track, road_class: str | None = None
@@ -334,36 +427,50 @@ def index_from_density(vd: VarianceDensity, track: Track, road_class: str | None
     pm = vd.pitch_moment * gd0
     ab = vd.aerobalance * gd0
     step = vd.step
-    pmi, used = speed_index(v, pm, vd.valid, step, track.speed_min, track.speed_max)
-    abi, _ = speed_index(v, ab, vd.valid, step, track.speed_min, track.speed_max)
-    pmi_h, _ = speed_index(v, pm, vd.valid, step / 2, track.speed_min, track.speed_max)
-    abi_h, _ = speed_index(v, ab, vd.valid, step / 2, track.speed_min, track.speed_max)
-    sel = range_selection(v, step, track.speed_min, track.speed_max)
-    sel_half = range_selection(v, step / 2, track.speed_min, track.speed_max)
-    excluded = tuple((float(v[i]), _reason(vd, int(i))) for i in np.flatnonzero(sel & ~vd.valid))
-    crossings = tuple(damping_crossings(v[sel_half], vd.damping_ratio[sel_half],
-                                        track.speed_min, track.speed_max))
-    rel = abs(pmi_h / pmi - 1) if np.isfinite(pmi) and pmi > 0 else 0.0
-    return IndexResult(
-        car=vd.car, track=track.name, speed_min=track.speed_min, speed_max=track.speed_max,
+    lo, hi = track.speed_min, track.speed_max
+    valid = vd.valid & np.isfinite(pm) & np.isfinite(ab)
+    pmi, _ = speed_index(v, pm, valid, step, lo, hi)
+    abi, _ = speed_index(v, ab, valid, step, lo, hi)
+    pmi_h, _ = speed_index(v, pm, valid, step / 2, lo, hi)
+    abi_h, _ = speed_index(v, ab, valid, step / 2, lo, hi)
+    sel = range_selection(v, step, lo, hi)
+    sel_half = range_selection(v, step / 2, lo, hi)        # the step grid and the half step
+    reasons = exclusion_reasons(vd)
+    excluded = tuple((float(v[i]), reasons[i] or "not_finite")
+                     for i in np.flatnonzero(sel_half & ~valid))
+    n_range = int(np.count_nonzero(sel_half))
+    crossings = tuple(damping_crossings(v[sel_half], vd.damping_ratio[sel_half], lo, hi))
+    rel = abs(pmi_h / pmi - 1) if np.isfinite(pmi) and pmi > 0 else float("nan")
+    return withhold_incomplete(IndexResult(
+        car=vd.car, track=track.name, speed_min=lo, speed_max=hi,
         road_class=cls, pmi=pmi, abi=abi, pmi_half_step=pmi_h, abi_half_step=abi_h,
-        speed=v[sel], pitch_moment_var=np.where(vd.valid[sel], pm[sel], np.nan),
-        aerobalance_var=np.where(vd.valid[sel], ab[sel], np.nan),
+        pmi_partial=pmi, abi_partial=abi, complete=not excluded,
+        coverage=(n_range - len(excluded)) / n_range if n_range else 0.0,
+        speed=v[sel], pitch_moment_var=np.where(valid[sel], pm[sel], np.nan),
+        aerobalance_var=np.where(valid[sel], ab[sel], np.nan),
         unstable_speeds=v[sel & vd.unstable], floor_contact_speeds=v[sel & vd.floor_contact],
-        excluded_speeds=excluded, damping_crossings=crossings,
+        excluded_speeds=excluded, step=step, damping_crossings=crossings,
         grid_dependent=bool(rel > GRID_DEPENDENCE_LIMIT or len(crossings) > 0),
-    )
+        half_step_change=rel,
+    ))
 
 
 def normalise(result: IndexResult, baseline: IndexResult) -> IndexResult:
-    """``result`` with ``pmi_normalised = PMI / PMI_baseline`` (and ABI)."""
-    from dataclasses import replace
+    """``result`` with ``pmi_normalised = PMI / PMI_baseline`` (and ABI).
 
-    def ratio(x: float, y: float) -> float:
-        return x / y if np.isfinite(x) and np.isfinite(y) and y != 0 else float("nan")
+    The ratios are None when either index is incomplete (or the baseline's is zero);
+    ``grid_dependent`` is also true when the baseline's index is grid-dependent.
+    """
+    def ratio(x: float | None, y: float | None) -> float | None:
+        if x is None or y is None or not (np.isfinite(x) and np.isfinite(y)) or y == 0:
+            return None
+        return x / y
 
-    return replace(result, pmi_normalised=ratio(result.pmi, baseline.pmi),
-                   abi_normalised=ratio(result.abi, baseline.abi))
+    return withhold_incomplete(replace(
+        result, pmi_normalised=ratio(result.pmi, baseline.pmi),
+        abi_normalised=ratio(result.abi, baseline.abi),
+        grid_dependent=result.grid_dependent or baseline.grid_dependent,
+        baseline_grid_dependent=baseline.grid_dependent))
 
 
 def pmi(car: Car, track: Track, settings: Settings, baseline: Car | None = None
@@ -380,4 +487,5 @@ def pmi(car: Car, track: Track, settings: Settings, baseline: Car | None = None
 __all__ = ["OUTPUTS", "INDEX_OUTPUTS", "analysis_speeds", "trim_sweep", "modes", "ModesResult",
            "response", "FrequencyResponse", "variance_density", "VarianceDensity",
            "variance_density_at", "concat_densities", "index_from_density", "IndexResult",
-           "normalise", "pmi", "on_grid"]
+           "normalise", "pmi", "on_grid", "COMPARABLE_FIELDS", "EXCLUSION_REASONS",
+           "excluded_ranges", "excluded_text", "exclusion_reasons", "withhold_incomplete"]

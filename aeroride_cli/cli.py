@@ -541,8 +541,9 @@ def pmi(
         vd_base = density(base)
         base_result = analysis.index_from_density(vd_base, track_, settings.road_class)
         _require_index(base_result, "baseline ")
+        _require_complete_baseline(base_result)
         result = analysis.normalise(result, base_result)
-        if result.pmi_normalised is None or not math.isfinite(result.pmi_normalised):
+        if result.complete and result.pmi_normalised is None:
             found.append("pmi_normalised is null: the baseline PMI is zero")
             _warn(found[-1])
 
@@ -569,6 +570,13 @@ def pmi(
     if fail_above is not None:
         gated = result.pmi_normalised if base is not None else result.pmi
         what = "normalised PMI" if base is not None else "PMI"
+        if not result.complete:
+            from aeroride_cli.analysis import excluded_text
+
+            raise GateError(f"--fail-above {fail_above:g} fails: the index of "
+                            f"{result.car!r} on {result.track!r} is incomplete "
+                            f"({excluded_text(result.excluded_speeds, result.step)}), so "
+                            f"there is no {what} to pass the gate")
         if gated is None or not math.isfinite(gated):
             raise ComputationError(f"cannot apply --fail-above: the {what} is undefined "
                                    "(the baseline PMI is zero)")
@@ -578,15 +586,28 @@ def pmi(
 
 def _require_index(result: Any, which: str) -> None:
     """A ComputationError when the index has no value (fewer than two valid speeds)."""
-    if math.isfinite(result.pmi):
+    if math.isfinite(result.pmi_partial):
         return
     from aeroride_cli.analysis import excluded_text
 
-    why = excluded_text(result.speed, result.excluded_speeds)
+    why = excluded_text(result.excluded_speeds, result.step)
     raise ComputationError(
         f"no {which}PMI for {result.car!r} on {result.track!r}: fewer than two valid speeds "
         f"in {result.speed_min * KMH:g}-{result.speed_max * KMH:g} km/h"
         + (f" ({why})" if why else ""))
+
+
+def _require_complete_baseline(base: Any) -> None:
+    """A ComputationError when the baseline's index is incomplete: no normalised value can
+    be given."""
+    if base.complete:
+        return
+    from aeroride_cli.analysis import excluded_text
+
+    raise ComputationError(
+        f"the baseline {base.car!r} has no complete index on {base.track!r} "
+        f"({excluded_text(base.excluded_speeds, base.step)}; coverage "
+        f"{base.coverage * 100:.1f} %), so no normalised value can be given")
 
 
 def main() -> None:

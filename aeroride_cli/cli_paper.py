@@ -46,11 +46,16 @@ def register(app: typer.Typer) -> None:
         from aeroride_cli.io import read_yaml
         from aeroride_cli.report import tables
 
-        path, _ = c._load_car(car)
+        path, _, found = c._load_car_checked(car)
         names = [*lib.FIGURES, *lib.MARKER_FILES]
         out_dir = c._prepare_out(out, [path], names)
         run = lib.run_paper(read_yaml(path), str(path))
         result = lib.evaluate_markers(run)
+        for key, indices in run.indices.items():
+            for idx in indices:
+                if not idx.complete:
+                    found.append(f"{key} on {idx.track!r}: " + idx.warnings[-1])
+                    c._warn(found[-1])
         if out_dir is not None:
             lib.write_paper(out_dir, run, result)
         df = result.frame()
@@ -62,6 +67,7 @@ def register(app: typer.Typer) -> None:
                 "setup": str(path),
                 "settings": tables.settings_dict(run.settings),
                 "tracks": [t.name for t in run.tracks],
+                "warnings": found,
                 "passed": result.n_passed,
                 "total": len(result.markers),
                 "rows": [{k: r[k] for k in (*MARKER_COLUMNS, *MARKER_EXTRA_COLUMNS)}

@@ -36,7 +36,9 @@ SWEEP_COLUMNS: tuple[str, ...] = (
     "car", "track", "param", "value", "pmi", "pmi_normalised", "abi", "abi_normalised",
     "unstable_speeds_kmh", "floor_contact_speeds_kmh",
 )
-SWEEP_EXTRA_COLUMNS: tuple[str, ...] = ("grid_dependent", "excluded_speeds")
+SWEEP_EXTRA_COLUMNS: tuple[str, ...] = ("grid_dependent", "complete", "coverage", "pmi_partial",
+                                        "abi_partial", "excluded_speeds_kmh",
+                                        "excluded_speeds")
 #: Columns of ``aeroride batch``: the case first.
 BATCH_COLUMNS: tuple[str, ...] = ("case", *SWEEP_COLUMNS)
 
@@ -97,50 +99,81 @@ def _kmh(v: float) -> float:
     return float(f"{float(v) * KMH:.12g}")
 
 
-def sweep_records(run: "SweepRun", with_case: bool = False) -> list[dict[str, Any]]:
+def _ordered_rows(run: "SweepRun", complete_first: bool = True
+                  ) -> list[tuple[str, Any, Any]]:
+    """``(case name, variant, index)`` per row; with ``complete_first`` the rows with an
+    incomplete index after all the complete ones (each group in run order)."""
+    rows = [(cr.case.name, variant, idx) for cr in run.cases for variant, idx in cr.rows]
+    if complete_first:
+        rows.sort(key=lambda r: not r[2].complete)
+    return rows
+
+
+def incomplete_text(idx: Any) -> str:
+    """``"incomplete: floor contact 190-216 km/h; tyre lift 216 km/h"``, or ``""``."""
+    from aeroride_cli.analysis import EXCLUSION_REASONS, excluded_ranges
+
+    if idx.complete:
+        return ""
+    parts = [f"{EXCLUSION_REASONS[r]} {text}"
+             for r, text in excluded_ranges(idx.excluded_speeds, idx.step).items()]
+    return "incomplete: " + "; ".join(parts)
+
+
+def sweep_records(run: "SweepRun", with_case: bool = False, complete_first: bool = True
+                  ) -> list[dict[str, Any]]:
     """One record per variant and track, keyed by the column names (edge units).
 
     ``unstable_speeds_kmh`` and ``floor_contact_speeds_kmh`` are lists of speeds
-    [km/h]; ``value`` a float, a ``name=value;...`` string or None.
+    [km/h], ``excluded_speeds_kmh`` a list of ``{speed_kmh, reason}``; ``value`` a
+    float, a ``name=value;...`` string or None. A row whose index is incomplete has
+    ``complete`` False, null ``pmi``, ``abi`` and normalised values, the partial
+    integrals, and ``excluded_speeds`` saying why; with ``complete_first`` (the order
+    of every output) such rows come after all the complete ones.
     """
-    from aeroride_cli.analysis import excluded_text
+    from aeroride_cli.report.tables import excluded_records
 
     out = []
-    for cr in run.cases:
-        for variant, idx in cr.rows:
-            rec: dict[str, Any] = {"case": cr.case.name} if with_case else {}
-            rec.update({
-                "car": idx.car,
-                "track": idx.track,
-                "param": variant.spec.param,
-                "value": variant.spec.value,
-                "pmi": float(idx.pmi),
-                "pmi_normalised": idx.pmi_normalised,
-                "abi": float(idx.abi),
-                "abi_normalised": idx.abi_normalised,
-                "unstable_speeds_kmh": [_kmh(v) for v in idx.unstable_speeds],
-                "floor_contact_speeds_kmh": [_kmh(v) for v in idx.floor_contact_speeds],
-                "grid_dependent": bool(idx.grid_dependent),
-                # speeds left out of the index, with the reason (issue 5)
-                "excluded_speeds": excluded_text(idx.speed, idx.excluded_speeds)
-                if idx.excluded_speeds else "",
-            })
-            out.append(rec)
+    for case, variant, idx in _ordered_rows(run, complete_first):
+        rec: dict[str, Any] = {"case": case} if with_case else {}
+        rec.update({
+            "car": idx.car,
+            "track": idx.track,
+            "param": variant.spec.param,
+            "value": variant.spec.value,
+            "pmi": idx.pmi,
+            "pmi_normalised": idx.pmi_normalised,
+            "abi": idx.abi,
+            "abi_normalised": idx.abi_normalised,
+            "unstable_speeds_kmh": [_kmh(v) for v in idx.unstable_speeds],
+            "floor_contact_speeds_kmh": [_kmh(v) for v in idx.floor_contact_speeds],
+            "grid_dependent": bool(idx.grid_dependent),
+            "complete": bool(idx.complete),
+            "coverage": float(idx.coverage),
+            "pmi_partial": float(idx.pmi_partial),
+            "abi_partial": float(idx.abi_partial),
+            "excluded_speeds_kmh": excluded_records(idx),
+            "excluded_speeds": incomplete_text(idx),
+        })
+        out.append(rec)
     return out
 
 
-def _speed_text(run: "SweepRun") -> list[tuple[str, str]]:
-    """Compact km/h ranges of the unstable and floor-contact speeds, per row."""
+def _speed_text(run: "SweepRun") -> list[tuple[str, str, str]]:
+    """Compact km/h ranges of the unstable, floor-contact and excluded speeds, per row
+    (in the order of :func:`sweep_records`)."""
     import numpy as np
 
+    from aeroride_cli.analysis import excluded_ranges
     from aeroride_cli.report.tables import speed_ranges_text
 
     out = []
-    for cr in run.cases:
-        for _, idx in cr.rows:
-            unst = speed_ranges_text(idx.speed, np.isin(idx.speed, idx.unstable_speeds))
-            floor = speed_ranges_text(idx.speed, np.isin(idx.speed, idx.floor_contact_speeds))
-            out.append((unst.removesuffix(" km/h"), floor.removesuffix(" km/h")))
+    for _, _, idx in _ordered_rows(run):
+        unst = speed_ranges_text(idx.speed, np.isin(idx.speed, idx.unstable_speeds))
+        floor = speed_ranges_text(idx.speed, np.isin(idx.speed, idx.floor_contact_speeds))
+        excl = ", ".join(t.removesuffix(" km/h") for t in
+                         excluded_ranges(idx.excluded_speeds, idx.step).values())
+        out.append((unst.removesuffix(" km/h"), floor.removesuffix(" km/h"), excl))
     return out
 
 
@@ -151,7 +184,7 @@ def _value_text(value: Any) -> Any:
 
 
 def _frame(records: list[dict[str, Any]], columns: Sequence[str], form: str,
-           speed_text: list[tuple[str, str]] | None = None) -> "pd.DataFrame":
+           speed_text: list[tuple[str, str, str]] | None = None) -> "pd.DataFrame":
     """The table for CSV (lists joined by ';') or for people (km/h ranges)."""
     import pandas as pd
 
@@ -159,12 +192,14 @@ def _frame(records: list[dict[str, Any]], columns: Sequence[str], form: str,
     for i, rec in enumerate(records):
         row = dict(rec)
         row["value"] = _value_text(rec["value"])
-        for j, col in enumerate(("unstable_speeds_kmh", "floor_contact_speeds_kmh")):
+        speeds = {"excluded_speeds_kmh": [e["speed_kmh"] for e in rec["excluded_speeds_kmh"]]}
+        for j, col in enumerate(("unstable_speeds_kmh", "floor_contact_speeds_kmh",
+                                 "excluded_speeds_kmh")):
             if form == "table" and speed_text is not None:
                 row[col] = speed_text[i][j]
             else:
-                row[col] = ";".join(f"{v:.12g}" for v in rec[col])
-        for col in ("pmi_normalised", "abi_normalised"):
+                row[col] = ";".join(f"{v:.12g}" for v in speeds.get(col, rec[col]))
+        for col in ("pmi", "abi", "pmi_normalised", "abi_normalised"):
             if row[col] is None:
                 row[col] = float("nan")
         rows.append(row)
@@ -192,26 +227,47 @@ def _tracks_doc(tracks: Sequence["Track"], files: Sequence[Path]) -> list[dict[s
              "road_class": t.road_class} for t, f in zip(tracks, files, strict=True)]
 
 
+def _row_name(r: dict[str, Any], with_case: bool) -> str:
+    what = r["param"] if r["value"] is None else (
+        r["value"] if isinstance(r["value"], str) else f"{r['param']}={r['value']:.12g}")
+    case = f"case {r['case']!r}, " if with_case else ""
+    return f"{case}{what} on {r['track']!r}"
+
+
 def _gate(records: list[dict[str, Any]], fail_above: float | None, with_case: bool) -> None:
-    """Raise GateError naming every row whose normalised PMI is above ``fail_above``."""
+    """Raise GateError naming every row whose normalised PMI is above ``fail_above`` or
+    whose index is incomplete (it has no value that could pass)."""
     if fail_above is None:
         return
-    bad = [r for r in records
-           if r["pmi_normalised"] is not None and math.isfinite(r["pmi_normalised"])
-           and r["pmi_normalised"] > fail_above]
+    bad = []
+    for r in records:
+        if not r["complete"]:
+            bad.append(f"{_row_name(r, with_case)}: {r['excluded_speeds']}")
+        elif (r["pmi_normalised"] is not None and math.isfinite(r["pmi_normalised"])
+              and r["pmi_normalised"] > fail_above):
+            bad.append(f"{_row_name(r, with_case)}: {r['pmi_normalised']:.6g}")
     if not bad:
         return
-
-    def name(r: dict[str, Any]) -> str:
-        what = r["param"] if r["value"] is None else (
-            r["value"] if isinstance(r["value"], str) else f"{r['param']}={r['value']:.12g}")
-        case = f"case {r['case']!r}, " if with_case else ""
-        return f"{case}{what} on {r['track']!r}: {r['pmi_normalised']:.6g}"
-
-    listed = "; ".join(name(r) for r in bad[:20])
+    listed = "; ".join(bad[:20])
     more = f"; and {len(bad) - 20} more" if len(bad) > 20 else ""
     raise GateError(f"{len(bad)} row(s) with a normalised PMI above --fail-above "
-                    f"{fail_above:g}: {listed}{more}")
+                    f"{fail_above:g} or an incomplete index: {listed}{more}")
+
+
+def _require_complete_references(run: "SweepRun", with_case: bool) -> None:
+    """Exit 1 (after the table is out) when a case's reference car (the baseline) has an
+    incomplete index on a track: its rows there can have no normalised value."""
+    bad = []
+    for cr in run.cases:
+        for ref in cr.references:
+            if not ref.complete:
+                case = f"case {cr.case.name!r}: " if with_case else ""
+                bad.append(f"{case}{ref.car!r} on {ref.track!r} ({incomplete_text(ref)})")
+    if bad:
+        more = f"; and {len(bad) - 10} more" if len(bad) > 10 else ""
+        raise ComputationError(
+            "the baseline has no complete index, so no normalised value can be given: "
+            + "; ".join(bad[:10]) + more)
 
 
 def _engine(jobs: int, backend: Any, scheduler: str | None) -> str:
@@ -290,34 +346,59 @@ def _execute(cases: Sequence["Case"], settings: "Settings", tracks: Sequence["Tr
 def _require_some_pmi(records: list[dict[str, Any]]) -> None:
     """Exit 1 (after the table is out) when no row has an index: no speed in any
     track's range was valid."""
-    if records and not any(math.isfinite(r["pmi"]) for r in records):
+    if records and not any(math.isfinite(r["pmi_partial"]) for r in records):
         raise ComputationError("no row has a PMI: fewer than two valid speeds in the track "
                                "range for every setup (see excluded_speeds)")
 
 
-def _warn_rows(records: list[dict[str, Any]]) -> None:
+def _warn_rows(records: list[dict[str, Any]]) -> list[str]:
+    """Warn on stderr about the rows' flags, one line per kind; the warnings."""
     from aeroride_cli import cli as c
+    from aeroride_cli.analysis import EXCLUSION_REASONS
 
     n = len(records)
+    out = []
     unst = sum(1 for r in records if r["unstable_speeds_kmh"])
-    floor = sum(1 for r in records if r["floor_contact_speeds_kmh"])
     grid = sum(1 for r in records if r["grid_dependent"])
-    none = sum(1 for r in records if not math.isfinite(r["pmi"]))
+    none = sum(1 for r in records if not math.isfinite(r["pmi_partial"]))
     if unst:
-        c._warn(f"{unst} of {n} rows have unstable speeds in the track's range "
-                "(unstable_speeds_kmh): the index there depends on the speed grid")
-    if floor:
-        c._warn(f"{floor} of {n} rows have floor contact in the track's range "
-                "(floor_contact_speeds_kmh): those speeds are left out of the index")
+        out.append(f"{unst} of {n} rows have unstable speeds in the track's range "
+                   "(unstable_speeds_kmh): the index there depends on the speed grid")
+    for code, label in EXCLUSION_REASONS.items():
+        k = sum(1 for r in records if any(e["reason"] == code
+                                          for e in r["excluded_speeds_kmh"]))
+        if k:
+            out.append(f"{k} of {n} rows have {label} ({code}) in the track's range: those "
+                       "speeds are excluded and the rows are incomplete (see excluded_speeds)")
+    incomplete = sum(1 for r in records if not r["complete"])
+    if incomplete:
+        out.append(f"{incomplete} of {n} rows are incomplete (complete false): their pmi, abi "
+                   "and normalised values are null, they are listed last and never rank")
     if grid:
-        c._warn(f"{grid} of {n} rows are grid-dependent (grid_dependent): the PMI changes "
-                "by more than 1 % at half the speed step")
+        out.append(f"{grid} of {n} rows are grid-dependent (grid_dependent): the PMI (or the "
+                   "baseline's) changes by more than 1 % at half the speed step")
     if none:
-        c._warn(f"{none} of {n} rows have no PMI (fewer than two valid speeds in range)")
+        out.append(f"{none} of {n} rows have no PMI (fewer than two valid speeds in range)")
+    for w in out:
+        c._warn(w)
+    return out
+
+
+def _car_warnings(label: str, path: Path) -> list[str]:
+    """Physical sanity warnings of a batch car (:mod:`aeroride_cli.sanity`), printed on
+    stderr as for a single run and returned for the JSON ``warnings``."""
+    from aeroride_cli import cli as c
+    from aeroride_cli.io import load_setup
+    from aeroride_cli.sanity import check_car
+
+    found = [f"{label} {path}: {w}" for w in check_car(load_setup(path))]
+    for w in found:
+        c._warn(w)
+    return found
 
 
 def _emit(fmt: Any, records: list[dict[str, Any]], columns: Sequence[str],
-          speed_text: list[tuple[str, str]], doc: Callable[[], dict[str, Any]]) -> None:
+          speed_text: list[tuple[str, str, str]], doc: Callable[[], dict[str, Any]]) -> None:
     from aeroride_cli import cli as c
     from aeroride_cli.report import tables
 
@@ -336,6 +417,7 @@ def _pmi_chart(records: list[dict[str, Any]], tracks: Sequence["Track"], with_ca
 
     labels: list[str] = []
     values: dict[str, dict[str, float | None]] = {}
+    incomplete: set[str] = set()
     for r in records:
         label = ("baseline" if r["param"] == "baseline"
                  else variant_label(r["param"], r["value"]))
@@ -345,8 +427,12 @@ def _pmi_chart(records: list[dict[str, Any]], tracks: Sequence["Track"], with_ca
             labels.append(label)
             values[label] = {}
         values[label][r["track"]] = r["pmi_normalised"]
+        if not r["complete"]:
+            incomplete.add(label)
     names = [t.name for t in tracks]
     grid = [[values[lab].get(n) for n in names] for lab in labels]
+    # An incomplete row has no bar; its label says why.
+    labels = [f"{lab} (incomplete)" if lab in incomplete else lab for lab in labels]
     # One numeric parameter (a plain sweep): a line chart against its values.
     swept = [r for r in records if r["param"] != "baseline"]
     params = {r["param"] for r in swept}
@@ -469,7 +555,7 @@ def register(app: typer.Typer) -> None:
         if preset is None and not param:
             raise InputError(f"give --param (or --preset paper); {aliases_hint()}",
                              key="--param")
-        path, car_ = c._load_car(car)
+        path, car_, found = c._load_car_checked(car)
         specs = parse_param_options(param or [], values or [])
         track_paths = []
         for t in track or DEFAULT_TRACKS:
@@ -485,7 +571,7 @@ def register(app: typer.Typer) -> None:
                        scheduler=scheduler, quiet=quiet, fresh=fresh)
         records = sweep_records(run)
         columns = (*SWEEP_COLUMNS, *SWEEP_EXTRA_COLUMNS)
-        _warn_rows(records)
+        found += _warn_rows(records)
 
         from aeroride_cli.report import tables
 
@@ -495,6 +581,7 @@ def register(app: typer.Typer) -> None:
                 "setup": str(path),
                 "tracks": _tracks_doc(tracks, track_paths),
                 "settings": tables.settings_dict(settings),
+                "warnings": found,
                 "sweep": {"preset": preset, "params": _swept_values(case, len(specs))},
                 "points": {"total": run.stats.total, "computed": run.stats.computed,
                            "reused": run.stats.reused},
@@ -507,10 +594,12 @@ def register(app: typer.Typer) -> None:
             outdir.write("sweep.csv", tables.to_csv(_frame(records, columns, "csv")))
             outdir.write("sweep.json", tables.to_json(doc()))
             if plots:
-                _sweep_plots(outdir, run.cases[0], run, records, settings)
+                _sweep_plots(outdir, run.cases[0], run, sweep_records(run, complete_first=False),
+                             settings)
         _emit(fmt, records, columns, speed_text, doc)
         if not quiet:
             c._report_written(outdir)
+        _require_complete_references(run, with_case=False)
         _gate(records, fail_above, with_case=False)
         _require_some_pmi(records)
 
@@ -560,6 +649,11 @@ def register(app: typer.Typer) -> None:
             road_class if road_class is not None else ms.get("road_class"))
         gate = fail_above if fail_above is not None else m.fail_above
         cases, tracks = manifest_cases(m)
+        found: list[str] = []
+        if m.baseline is not None:
+            found += _car_warnings("baseline", m.baseline)
+        for label, car_path in m.cars:
+            found += _car_warnings(label, car_path)
         inputs = [m.path, *m.tracks, *(p for _, p in m.cars)]
         if m.baseline is not None:
             inputs.append(m.baseline)
@@ -569,7 +663,7 @@ def register(app: typer.Typer) -> None:
                        scheduler=scheduler, quiet=quiet, fresh=fresh)
         records = sweep_records(run, with_case=True)
         columns = (*BATCH_COLUMNS, *SWEEP_EXTRA_COLUMNS)
-        _warn_rows(records)
+        found += _warn_rows(records)
 
         from aeroride_cli.report import tables
 
@@ -580,6 +674,7 @@ def register(app: typer.Typer) -> None:
                 "baseline": str(m.baseline) if m.baseline is not None else None,
                 "tracks": _tracks_doc(tracks, m.tracks),
                 "settings": tables.settings_dict(settings),
+                "warnings": found,
                 "fail_above": gate,
                 "points": {"total": run.stats.total, "computed": run.stats.computed,
                            "reused": run.stats.reused},
@@ -592,9 +687,11 @@ def register(app: typer.Typer) -> None:
             outdir.write("batch.json", tables.to_json(doc()))
             if plots:
                 c._save_figure(outdir, "batch_pmi.png", lambda: _pmi_chart(
-                    records, tracks, True, f"Normalised PMI - {m.path.name}"))
+                    sweep_records(run, with_case=True, complete_first=False), tracks, True,
+                    f"Normalised PMI - {m.path.name}"))
         _emit(fmt, records, columns, _speed_text(run), doc)
         if not quiet:
             c._report_written(outdir)
+        _require_complete_references(run, with_case=True)
         _gate(records, gate, with_case=True)
         _require_some_pmi(records)

@@ -639,7 +639,10 @@ def index_markers(run: PaperRun) -> list[Marker]:
         ratio = res.pmi_normalised if res.pmi_normalised is not None else float("nan")
         ok = math.isfinite(ratio) and (ratio - 1.0) * side > 0
         base = run.indices["baseline"][k]
-        detail = f"{res.track}: PMI {res.pmi:.4g} vs baseline {base.pmi:.4g} N^2 m^2 m/s"
+        def pmi(r: IndexResult) -> str:
+            return "incomplete" if r.pmi is None else f"{r.pmi:.4g}"
+
+        detail = f"{res.track}: PMI {pmi(res)} vs baseline {pmi(base)} N^2 m^2 m/s"
         if base.grid_dependent or res.grid_dependent:
             detail += " (grid-dependent: a damping ratio crosses zero in range)"
         out.append(Marker(_SPEC_BY_KEY[key], float(ratio), bool(ok), detail))

@@ -917,11 +917,15 @@ class CaseResult:
         index normalised to the reference on the same track.
     densities : tuple of (Variant, VarianceDensity)
         Per variant (reference first, always), for plots.
+    references : tuple of IndexResult
+        The reference's index on each track, in order (whether or not it has rows): an
+        incomplete one leaves every normalised value of the case on that track None.
     """
 
     case: Case
     rows: tuple[tuple[Variant, IndexResult], ...]
     densities: tuple[tuple[Variant, VarianceDensity], ...]
+    references: tuple[IndexResult, ...] = ()
 
 
 @dataclass(frozen=True)
@@ -977,7 +981,7 @@ def run_cases(cases: Sequence[Case], settings: Settings, tracks: Sequence[Track]
             for t, r in zip(tracks, ref_idx, strict=True):
                 rows.append((v, normalise(index_from_density(vd, t, road), r)))
         dens = ((c.reference, ref_vd), *zip(c.variants, var_vds, strict=True))
-        out.append(CaseResult(c, tuple(rows), tuple(dens)))
+        out.append(CaseResult(c, tuple(rows), tuple(dens), tuple(ref_idx)))
     return SweepRun(tuple(out), tracks, speeds, stats)
 
 

@@ -33,8 +33,8 @@ MODE_NAMES = {"front_end_bounce", "rear_end_bounce", "front_hop", "rear_hop"}
 PMI_KEYS = {
     "car", "track", "speed_range_kmh", "road_class", "pmi", "abi", "pmi_half_step",
     "unstable_speeds_kmh", "floor_contact_speeds_kmh", "variance_density",
-    "abi_half_step", "excluded_speeds", "damping_crossings_kmh", "grid_dependent",
-    "warnings", "settings",
+    "abi_half_step", "excluded_speeds_kmh", "damping_crossings_kmh", "grid_dependent",
+    "warnings", "settings", "complete", "coverage", "pmi_partial", "abi_partial",
 }
 
 SETUP_YAML = textwrap.dedent("""\

@@ -256,25 +256,32 @@ def test_no_trim_named_in_every_format(runner: CliRunner, tmp_path: Path) -> Non
 
 
 def test_pmi_over_valid_speeds_lists_excluded(runner: CliRunner, tmp_path: Path) -> None:
+    """No trim above 160 km/h: the index is incomplete, its speeds and reasons listed
+    (the grid and the half-step speeds of 56-216 km/h at a 20 km/h step), ``pmi`` null
+    and the integral over the evaluated speeds given as ``pmi_partial``."""
     car = setup(tmp_path, NO_TRIM)
     result = run(runner, "pmi", car, *FAST, "-f", "json")
     assert result.exit_code == 0
     doc = strict_json(result.stdout)
-    assert doc["pmi"] > 0
-    excluded = {e["speed_kmh"]: e["reason"] for e in doc["excluded_speeds"]}
-    assert excluded == {180.0: "trim not converged", 200.0: "trim not converged",
-                        216.0: "trim not converged"}
+    assert doc["complete"] is False and doc["pmi"] is None and doc["abi"] is None
+    assert doc["pmi_half_step"] is None and doc["pmi_partial"] > 0
+    excluded = {e["speed_kmh"]: e["reason"] for e in doc["excluded_speeds_kmh"]}
+    assert excluded == dict.fromkeys([170.0, 180.0, 190.0, 200.0, 210.0, 216.0],
+                                     "trim_failed")
+    # 56, 60, 70, ..., 210, 216: 18 speeds, 12 evaluated
+    assert doc["coverage"] == pytest.approx(12 / 18)
     vd = {r["speed_kmh"]: r for r in doc["variance_density"]}
     assert vd[200.0]["pitch_moment_var"] is None          # null, with the reason nearby
     assert vd[160.0]["pitch_moment_var"] > 0
-    assert any("excluded from the index: trim not converged at 180-216 km/h" in w
+    assert any("excluded from the index (trim_failed): trim failed at 170-216 km/h" in w
                for w in doc["warnings"])
-    assert "trim not converged at 180-216 km/h" in result.stderr
+    assert "trim failed at 170-216 km/h" in result.stderr
     summary = read_csv(run(runner, "pmi", car, *FAST, "-f", "csv").stdout)[0]
-    assert summary["n_excluded"] == "3"
-    assert summary["excluded_speeds"] == "trim not converged at 180-216 km/h"
+    assert summary["n_excluded"] == "6"
+    assert summary["complete"] == "False" and summary["pmi"] == ""
+    assert summary["excluded_speeds"] == "trim failed at 170-216 km/h"
     text = run(runner, "pmi", car, *FAST).stdout
-    assert "3 (trim not converged at 180-216 km/h)" in text
+    assert "6 (trim failed at 170-216 km/h)" in text
 
 
 def test_bump_stop_softening_named(runner: CliRunner, tmp_path: Path) -> None:
@@ -284,8 +291,14 @@ def test_bump_stop_softening_named(runner: CliRunner, tmp_path: Path) -> None:
     assert soft and all("bump stop past its monotonic range" in r["status"] for r in soft)
     doc = strict_json(run(runner, "pmi", car, "--speed-step", "10", "--track", "circuit3",
                           "-f", "json").stdout)
-    reasons = {e["reason"] for e in doc["excluded_speeds"]}
-    assert "bump stop past its monotonic range" in reasons
+    # past the monotonic range: not a trim of the bump stop the polynomial describes
+    soft_kmh = {float(r["speed_kmh"]) for r in soft}
+    excluded = {e["speed_kmh"]: e["reason"] for e in doc["excluded_speeds_kmh"]}
+    assert doc["complete"] is False and doc["pmi"] is None
+    in_range = [v for v in soft_kmh if v in excluded]
+    assert in_range and all(excluded[v] in ("trim_failed", "bump_stop_tension")
+                            for v in in_range)
+    assert "trim_failed" in {excluded[v] for v in in_range}
 
 
 def test_unstable_named(runner: CliRunner, tmp_path: Path) -> None:
@@ -366,10 +379,10 @@ def test_sanity_of_an_ordinary_car_is_clean() -> None:
 def test_sanity_warnings_in_pmi_json_for_car_and_baseline(runner: CliRunner,
                                                           tmp_path: Path) -> None:
     car = setup(tmp_path, set_in("front.tyre_rate", 20))
-    base = setup(tmp_path, set_in("static_ride_height.rear", 3), name="base.yaml")
+    base = setup(tmp_path, set_in("front.damping", 30000), name="base.yaml")
     doc = strict_json(run(runner, "pmi", car, "--baseline", base, *FAST, "-f", "json").stdout)
     assert doc["warnings"][0].startswith(f"{car}: front.tyre_rate")
-    assert doc["warnings"][1].startswith(f"baseline {base}: static_ride_height.rear")
+    assert doc["warnings"][1].startswith(f"baseline {base}: front.damping")
 
 
 # ---------------------------------------------------------------------------------------
@@ -575,7 +588,7 @@ def test_out_files_are_byte_identical(runner: CliRunner, tmp_path: Path) -> None
     for f in ("pmi.json", "pmi_variance_density.csv"):
         assert (tmp_path / "a" / f).read_bytes() == (tmp_path / "b" / f).read_bytes()
     doc = strict_json((tmp_path / "a" / "pmi.json").read_text())
-    assert doc["excluded_speeds"]
+    assert doc["excluded_speeds_kmh"]
     density = read_csv((tmp_path / "a" / "pmi_variance_density.csv").read_text())
     assert {r["status"] for r in density if r["valid"] == "False"} == {"trim not converged"}
     assert "nan" not in (tmp_path / "a" / "pmi_variance_density.csv").read_text().lower()

@@ -224,7 +224,9 @@ def test_baseline_normalised_exactly_one_and_outputs(tmp_path: Path) -> None:
         assert x["pmi_normalised"] == 1.0 and x["abi_normalised"] == 1.0
     assert rows[4]["pmi_normalised"] != 1.0
     assert rows[0]["pmi"] == rows[2]["pmi"]
-    assert list(rows[0]) == [*sweep_columns(), "grid_dependent", "excluded_speeds"]
+    assert list(rows[0]) == [*sweep_columns(), "grid_dependent", "complete", "coverage",
+                             "pmi_partial", "abi_partial", "excluded_speeds_kmh",
+                             "excluded_speeds"]
     names = {p.name for p in out.iterdir()}
     assert {"sweep.csv", "sweep.json", "sweep_variance_density.png", "sweep_pmi.png",
             "sweep_aero.png", ".aeroride-sweep"} <= names
@@ -487,20 +489,28 @@ def test_bad_manifest_exits_2_naming_file_and_key(tmp_path: Path, text: str, key
 
 
 def test_sweep_names_excluded_speeds_with_reason(tmp_path: Path) -> None:
-    """Issue 5: a sweep gives the index over the valid speeds and says which were
-    excluded and why (here floor contact: a tiny front ride height on a big map)."""
+    """A variant with floor contact (a tiny front ride height on a big map) has an
+    incomplete index: null PMI, listed after the complete rows, and the table says why."""
     data = setup_to_dict(load_setup(Path(__file__).parent / "data" / "spec_example_car.yaml"))
-    data["static_ride_height"]["front"] = 6.0
-    path = tmp_path / "low.yaml"
+    path = tmp_path / "car.yaml"
     path.write_text(yaml.safe_dump(data))
     out = run_cli("sweep", str(path), "--param", "front_ride_height", "--values", "6,7",
                   "--track", "circuit1", "--speed-step", "10", "--format", "json", "--jobs", "1",
                   "--quiet")
     assert out.exit_code == 0, out.output
     rows = json.loads(out.stdout)["rows"]
-    assert any(r["floor_contact_speeds_kmh"] for r in rows)
-    texts = [r["excluded_speeds"] for r in rows if r["floor_contact_speeds_kmh"]]
-    assert all("floor contact at" in t and "km/h" in t for t in texts)
+    low = [r for r in rows if r["floor_contact_speeds_kmh"]]
+    assert low
+    for r in low:
+        assert r["complete"] is False and r["pmi"] is None and r["pmi_normalised"] is None
+        assert r["pmi_partial"] > 0 and 0 < r["coverage"] < 1
+        assert {e["reason"] for e in r["excluded_speeds_kmh"]} == {"floor_contact"}
+        assert r["excluded_speeds"].startswith("incomplete: floor contact ")
+        assert r["excluded_speeds"].endswith(" km/h")
+    assert [r["complete"] for r in rows] == sorted((r["complete"] for r in rows), reverse=True)
+    table = run_cli("sweep", str(path), "--param", "front_ride_height", "--values", "6,7",
+                    "--track", "circuit1", "--speed-step", "10", "--jobs", "1", "--quiet")
+    assert "incomplete: floor contact " in table.stdout
 
 
 def test_sweep_exits_1_when_no_speed_is_valid(tmp_path: Path) -> None:
@@ -514,6 +524,7 @@ def test_sweep_exits_1_when_no_speed_is_valid(tmp_path: Path) -> None:
                   "--track", "circuit1", "--speed-step", "10", "--format", "csv", "--jobs", "1",
                   "--quiet")
     assert out.exit_code == 1
-    assert "floor contact at 56-216 km/h" in out.stdout
-    assert "no row has a PMI" in out.stderr
+    assert "incomplete: floor contact 56-216 km/h" in out.stdout
+    assert "the baseline has no complete index" in out.stderr
+    assert "floor contact 56-216 km/h" in out.stderr
     assert "Traceback" not in out.output

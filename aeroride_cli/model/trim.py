@@ -24,6 +24,9 @@ from aeroride_cli.model.suspension import bump_stop_monotonic_limit
 FloatArray = NDArray[np.float64]
 BoolArray = NDArray[np.bool_]
 
+#: Standard gravity. [m/s^2]
+G = 9.80665
+
 _TOL = 1e-9      # [m] Newton step tolerance (quadratic convergence: the error after it ~1e-16)
 _MAX_STEP = 5e-3  # [m] Newton step limit per iteration
 _MAX_ITER = 80
@@ -47,10 +50,16 @@ class TrimResult:
     downforce : total aero downforce. [N]
     pitch_moment : aero pitch moment ``q S L C_m``. [N m]
     wheel_rate_front, wheel_rate_rear : suspension axle rates at trim. [N/m]
+    tyre_load_front, tyre_load_rear : mean axle (two-tyre) load at trim, static weight
+        share plus aero axle load, :func:`tyre_loads`. [N]
     converged : the trim solve converged.
     floor_contact : a ride height at or below zero.
     bump_stop_softening : a bump stop compressed past the monotonic range of its
         polynomial (the spring force no longer rises with travel).
+    tyre_lift : an axle's tyre load is negative: the tyres would have to pull on the
+        road to hold the trim.
+    bump_stop_tension : an engaged bump stop's own force (its polynomial) is negative:
+        it would have to pull to hold the trim.
     """
 
     speed: FloatArray
@@ -69,15 +78,21 @@ class TrimResult:
     pitch_moment: FloatArray
     wheel_rate_front: FloatArray
     wheel_rate_rear: FloatArray
+    tyre_load_front: FloatArray
+    tyre_load_rear: FloatArray
     converged: BoolArray
     floor_contact: BoolArray
     bump_stop_softening: BoolArray
+    tyre_lift: BoolArray
+    bump_stop_tension: BoolArray
 
     @property
     def valid(self) -> BoolArray:
-        """Converged, finite, no floor contact and inside the bump-stop range."""
+        """Converged, finite, no floor contact, inside the bump-stop range and with no
+        tyre or bump stop in tension."""
         finite = np.isfinite(self.ride_height_front) & np.isfinite(self.ride_height_rear)
-        return self.converged & finite & ~self.floor_contact & ~self.bump_stop_softening
+        return (self.converged & finite & ~self.floor_contact & ~self.bump_stop_softening
+                & ~self.tyre_lift & ~self.bump_stop_tension)
 
 
 @dataclass(frozen=True)
@@ -144,6 +159,12 @@ class _Axles:
         f = self.rate * s + e * (self.a1 + e * (a2 + e * (a3 + e * a4)))
         k = self.rate + on * (self.a1 + e * (2.0 * a2 + e * (3.0 * a3 + e * (4.0 * a4))))
         return f * self.force_scale, k * self.rate_scale
+
+    def bump_stop_force(self, x: FloatArray) -> FloatArray:
+        """The bump-stop polynomial's own force at the spring (n, 2) for travels ``x``
+        (n, 2); zero where the bump stop is not engaged. [N]"""
+        e = np.maximum(x / self.mr - self.gap, 0.0)
+        return e * (self.a1 + e * (self.a2 + e * (self.a3 + e * self.a4)))
 
 
 @lru_cache(maxsize=32)
@@ -284,6 +305,32 @@ def operating_point_from_travel(car: Car, speed: ArrayLike, travel: ArrayLike) -
     return _trim_result(car, v, qs, x, np.all(np.isfinite(x), axis=1))
 
 
+def static_tyre_loads(car: Car) -> FloatArray:
+    """Axle (two-tyre) loads at rest, front and rear: ``g (m_s b / L + m_u)``. [N]
+
+    ``m_u`` is the axle's unsprung mass (both corners).
+    """
+    L = car.wheelbase
+    return G * np.array([car.sprung_mass * car.b / L + car.front.unsprung_mass,
+                         car.sprung_mass * car.a / L + car.rear.unsprung_mass])
+
+
+def tyre_loads(car: Car, aero_axle_load: ArrayLike) -> FloatArray:
+    """Mean axle tyre loads at a trim: static weight share plus aero axle load. [N]
+
+    ``F_t,f = g (m_s b / L + m_uf) + F_af`` and at the rear
+    ``F_t,r = g (m_s a / L + m_ur) + F_ar``; a negative value is a tyre that would
+    have to pull on the road (wheel lift).
+
+    Parameters
+    ----------
+    car : Car
+    aero_axle_load : array_like, shape (n, 2)
+        Front and rear aero axle loads (downforce positive). [N]
+    """
+    return static_tyre_loads(car) + np.asarray(aero_axle_load, dtype=float)
+
+
 def _trim_result(car: Car, v: FloatArray, qs: FloatArray, x: FloatArray,
                  ok: BoolArray) -> TrimResult:
     xf, xr = x[:, 0], x[:, 1]
@@ -299,6 +346,11 @@ def _trim_result(car: Car, v: FloatArray, qs: FloatArray, x: FloatArray,
     L = car.wheelbase
     softening = (xf > bump_stop_monotonic_limit(car.front)) | (
         xr > bump_stop_monotonic_limit(car.rear))
+    # At a trim the suspension carries the aero axle loads: F_w(x) = F_a.
+    tyre = tyre_loads(car, fw)
+    with np.errstate(invalid="ignore"):
+        lift = np.any(tyre < 0.0, axis=1)
+        tension = np.any(ax.bump_stop_force(x) < 0.0, axis=1)
     nan = np.where(ok, 1.0, np.nan)
     return TrimResult(
         speed=v,
@@ -317,7 +369,11 @@ def _trim_result(car: Car, v: FloatArray, qs: FloatArray, x: FloatArray,
         pitch_moment=qs * L * c.cm * nan,
         wheel_rate_front=kw[:, 0] * nan,
         wheel_rate_rear=kw[:, 1] * nan,
+        tyre_load_front=tyre[:, 0] * nan,
+        tyre_load_rear=tyre[:, 1] * nan,
         converged=ok,
         floor_contact=ok & ((hf <= 0) | (hr <= 0)),
         bump_stop_softening=ok & softening,
+        tyre_lift=ok & lift,
+        bump_stop_tension=ok & tension,
     )

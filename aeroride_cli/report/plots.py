@@ -90,6 +90,8 @@ SHADES = {  # flag -> (label, colour); the labels are the failure names of the t
     "floor_contact": ("floor contact", "#7f7f7f"),
     "not_converged": ("trim not converged", "#ff7f0e"),
     "bump_stop_softening": ("bump stop past its monotonic range", "#bcbd22"),
+    "tyre_lift": ("tyre lift", "#8c564b"),
+    "bump_stop_tension": ("bump stop in tension", "#17becf"),
     "non_finite": ("non-finite result", "#e377c2"),
     "excluded": ("excluded", "#ff7f0e"),
 }
@@ -134,7 +136,8 @@ def shade_speeds(ax: Axes, speed_kmh: np.ndarray, flags: dict[str, np.ndarray]) 
         Increasing speeds. [km/h]
     flags : dict
         ``{key of SHADES: bool mask}``: ``unstable``, ``floor_contact``,
-        ``not_converged``, ``bump_stop_softening``, ``non_finite`` (or ``excluded``
+        ``not_converged``, ``bump_stop_softening``, ``tyre_lift``,
+        ``bump_stop_tension``, ``non_finite`` (or ``excluded``
         for any other reason).
 
     Returns
@@ -182,6 +185,8 @@ def failure_flags(trim: TrimResult, unstable: np.ndarray | None = None,
     flags["floor_contact"] = np.asarray(trim.floor_contact, dtype=bool)
     flags["not_converged"] = ~converged
     flags["bump_stop_softening"] = np.asarray(trim.bump_stop_softening, dtype=bool)
+    flags["tyre_lift"] = np.asarray(trim.tyre_lift, dtype=bool)
+    flags["bump_stop_tension"] = np.asarray(trim.bump_stop_tension, dtype=bool)
     flags["non_finite"] = converged & ~np.asarray(finite, dtype=bool)
     return flags
 
@@ -543,7 +548,8 @@ def variance_density_plot(vd: VarianceDensity, index: IndexResult, quantity: str
     flags = failure_flags(vd.trim, np.asarray(vd.unstable, dtype=bool),
                           finite=np.isfinite(vd.pitch_moment) & np.isfinite(vd.aerobalance))
     shades = shade_speeds(ax, v, flags)
-    ax.set_title(f"{title} (road class {index.road_class})", fontsize="medium")
+    flag = "" if index.complete else f", INCOMPLETE: {index.coverage * 100:.0f} % of the range"
+    ax.set_title(f"{title} (road class {index.road_class}{flag})", fontsize="medium")
     ax.set_ylabel(ylabel)
     ax.set_xlabel(_SPEED_LABEL)
     ax.set_xlim(0.0, float(np.nanmax(v)))

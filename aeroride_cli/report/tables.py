@@ -21,9 +21,11 @@ import numpy as np
 
 from aeroride_cli.analysis import (
     BUMP_STOP_SOFTENING,
+    BUMP_STOP_TENSION,
     FLOOR_CONTACT,
     NON_FINITE,
     NOT_CONVERGED,
+    TYRE_LIFT,
     UNSTABLE,
 )
 from aeroride_cli.model.modes import MODE_NAMES, unstable_ranges
@@ -59,6 +61,7 @@ __all__ = [
     "to_text",
     "trim_table",
     "variance_density_table",
+    "excluded_records",
 ]
 
 KMH = 3.6       # km/h per m/s
@@ -74,6 +77,7 @@ TRIM_COLUMNS: tuple[str, ...] = (
 )
 TRIM_EXTRA_COLUMNS: tuple[str, ...] = (
     "heave_mm", "pitch_deg", "wheel_rate_front_n_per_mm", "wheel_rate_rear_n_per_mm",
+    "tyre_load_front_n", "tyre_load_rear_n", "tyre_lift", "bump_stop_tension",
     "converged", "bump_stop_softening", "status",
 )
 
@@ -114,7 +118,7 @@ def trim_finite(trim: TrimResult) -> np.ndarray:
     coefficients, forces, rates) is finite."""
     arrays = [np.asarray(getattr(trim, name), dtype=float)
               for name in trim.__dataclass_fields__
-              if name not in ("converged", "floor_contact", "bump_stop_softening")]
+              if np.asarray(getattr(trim, name)).dtype != np.bool_]
     return np.all(np.isfinite(np.column_stack(arrays)), axis=1)
 
 
@@ -125,8 +129,8 @@ def speed_status(trim: TrimResult, finite: np.ndarray | None = None,
     Parameters
     ----------
     trim : TrimResult
-        Gives ``trim not converged``, ``floor contact`` and ``bump stop past its
-        monotonic range``.
+        Gives ``trim not converged``, ``floor contact``, ``tyre lift``, ``bump stop in
+        tension`` and ``bump stop past its monotonic range``.
     finite : numpy.ndarray of bool, optional
         The speed's results are finite; a converged speed where they are not is a
         ``non-finite result``. Default: :func:`trim_finite`.
@@ -144,15 +148,19 @@ def speed_status(trim: TrimResult, finite: np.ndarray | None = None,
     flags: list[tuple[str, np.ndarray]] = [
         (NOT_CONVERGED, ~converged),
         (FLOOR_CONTACT, np.asarray(trim.floor_contact, dtype=bool)),
+        (TYRE_LIFT, np.asarray(trim.tyre_lift, dtype=bool)),
+        (BUMP_STOP_TENSION, np.asarray(trim.bump_stop_tension, dtype=bool)),
         (BUMP_STOP_SOFTENING, np.asarray(trim.bump_stop_softening, dtype=bool)),
         (NON_FINITE, converged & ~np.asarray(finite, dtype=bool)),
     ]
     if unstable is not None:
-        flags.insert(3, (UNSTABLE, np.asarray(unstable, dtype=bool)))
+        flags.insert(5, (UNSTABLE, np.asarray(unstable, dtype=bool)))
     return _join_status(flags, converged.size)
 
 
-_WARNING_TEXT = {UNSTABLE: "unstable (a mode with negative damping)"}
+_WARNING_TEXT = {UNSTABLE: "unstable (a mode with negative damping)",
+                 TYRE_LIFT: "tyre lift (an axle's tyre load would be negative)",
+                 BUMP_STOP_TENSION: "bump stop in tension (its force would be negative)"}
 
 
 def status_warnings(speed: np.ndarray, status: np.ndarray) -> list[str]:
@@ -177,7 +185,8 @@ def status_warnings(speed: np.ndarray, status: np.ndarray) -> list[str]:
     order = np.argsort(first)
     uniq = uniq[order]
     out = []
-    for reason in (NOT_CONVERGED, FLOOR_CONTACT, BUMP_STOP_SOFTENING, UNSTABLE, NON_FINITE):
+    for reason in (NOT_CONVERGED, FLOOR_CONTACT, TYRE_LIFT, BUMP_STOP_TENSION,
+                   BUMP_STOP_SOFTENING, UNSTABLE, NON_FINITE):
         rows = np.array([reason in str(st).split("; ") for st in status], dtype=bool)
         if not rows.any():
             continue
@@ -239,6 +248,10 @@ def trim_table(trim: TrimResult, corners: int = 2) -> pd.DataFrame:
         "pitch_deg": trim.pitch * DEG,
         "wheel_rate_front_n_per_mm": trim.wheel_rate_front / corners / MM,
         "wheel_rate_rear_n_per_mm": trim.wheel_rate_rear / corners / MM,
+        "tyre_load_front_n": trim.tyre_load_front,
+        "tyre_load_rear_n": trim.tyre_load_rear,
+        "tyre_lift": np.asarray(trim.tyre_lift, dtype=bool),
+        "bump_stop_tension": np.asarray(trim.bump_stop_tension, dtype=bool),
         "converged": np.asarray(trim.converged, dtype=bool),
         "bump_stop_softening": np.asarray(trim.bump_stop_softening, dtype=bool),
     }
@@ -331,8 +344,9 @@ def variance_density_table(vd: VarianceDensity, index: IndexResult) -> pd.DataFr
         ``speed_kmh``, ``pitch_moment_var`` [N^2 m^2], ``aerobalance_var`` [-] at every
         analysis speed (the half-step grid plus the range ends), then flags:
         ``in_index`` (a speed of the step grid inside the track range that entered the
-        PMI), ``valid``, ``unstable``, ``floor_contact``, ``bump_stop_softening``,
-        ``converged``, and ``status`` naming the failures (:func:`speed_status`).
+        PMI), ``valid``, ``unstable``, ``floor_contact``, ``tyre_lift``,
+        ``bump_stop_tension``, ``bump_stop_softening``, ``converged``, and ``status``
+        naming the failures (:func:`speed_status`).
         Invalid speeds have empty variances.
     """
     import pandas as pd
@@ -351,6 +365,8 @@ def variance_density_table(vd: VarianceDensity, index: IndexResult) -> pd.DataFr
         "valid": valid,
         "unstable": np.asarray(vd.unstable, dtype=bool),
         "floor_contact": np.asarray(vd.floor_contact, dtype=bool),
+        "tyre_lift": np.asarray(vd.trim.tyre_lift, dtype=bool),
+        "bump_stop_tension": np.asarray(vd.trim.bump_stop_tension, dtype=bool),
         "bump_stop_softening": np.asarray(vd.bump_stop_softening, dtype=bool),
         "converged": np.asarray(vd.converged, dtype=bool),
         "status": speed_status(vd.trim, finite=np.isfinite(vd.pitch_moment)
@@ -456,14 +472,19 @@ def pmi_warnings(index: IndexResult) -> list[str]:
     return out
 
 
+def excluded_records(index: IndexResult) -> list[dict[str, Any]]:
+    """``excluded_speeds_kmh``: ``[{speed_kmh, reason}, ...]`` (reason codes)."""
+    return [{"speed_kmh": kmh(v), "reason": r} for v, r in index.excluded_speeds]
+
+
 def _excluded_summary(doc: Mapping[str, Any]) -> str:
     """``"floor contact at 200-216 km/h"`` from a :func:`pmi_dict` document."""
     from aeroride_cli.analysis import excluded_text
 
-    speeds = np.array([r["speed_kmh"] for r in doc["variance_density"]], dtype=float) / KMH
     excluded = tuple((float(e["speed_kmh"]) / KMH, str(e["reason"]))
-                     for e in doc["excluded_speeds"])
-    return excluded_text(speeds, excluded) if excluded else ""
+                     for e in doc["excluded_speeds_kmh"])
+    step = float(doc["settings"]["speed_step_kmh"]) / KMH
+    return excluded_text(excluded, step) if excluded else ""
 
 
 def _unstable_summary(doc: Mapping[str, Any]) -> str:
@@ -494,9 +515,11 @@ def pmi_dict(index: IndexResult, settings: Settings, *, setup: str | None = None
     -------
     dict
         Keys: ``car``, ``setup``, ``track``, ``track_file``, ``speed_range_kmh``,
-        ``road_class``, ``pmi`` [N^2 m^2 m/s], ``abi`` [m/s], ``pmi_half_step``,
-        ``abi_half_step``, (``baseline``, ``pmi_normalised``, ``abi_normalised``),
-        ``unstable_speeds_kmh``, ``floor_contact_speeds_kmh``, ``excluded_speeds``,
+        ``road_class``, ``complete``, ``coverage``, ``pmi`` [N^2 m^2 m/s], ``abi``
+        [m/s], ``pmi_half_step``, ``abi_half_step`` (these four null when incomplete),
+        ``pmi_partial``, ``abi_partial``, (``baseline``, ``pmi_normalised``,
+        ``abi_normalised``), ``unstable_speeds_kmh``, ``floor_contact_speeds_kmh``,
+        ``excluded_speeds_kmh`` (``{speed_kmh, reason}``),
         ``damping_crossings_kmh``, ``grid_dependent``, ``warnings``, ``settings``,
         ``variance_density``.
     """
@@ -509,10 +532,14 @@ def pmi_dict(index: IndexResult, settings: Settings, *, setup: str | None = None
     doc.update({
         "speed_range_kmh": [kmh(index.speed_min), kmh(index.speed_max)],
         "road_class": index.road_class,
+        "complete": bool(index.complete),
+        "coverage": index.coverage,
         "pmi": index.pmi,
         "abi": index.abi,
         "pmi_half_step": index.pmi_half_step,
         "abi_half_step": index.abi_half_step,
+        "pmi_partial": index.pmi_partial,
+        "abi_partial": index.abi_partial,
     })
     if baseline is not None:
         doc["baseline"] = baseline
@@ -521,8 +548,7 @@ def pmi_dict(index: IndexResult, settings: Settings, *, setup: str | None = None
     doc.update({
         "unstable_speeds_kmh": [kmh(v) for v in index.unstable_speeds],
         "floor_contact_speeds_kmh": [kmh(v) for v in index.floor_contact_speeds],
-        "excluded_speeds": [{"speed_kmh": kmh(v), "reason": r}
-                            for v, r in index.excluded_speeds],
+        "excluded_speeds_kmh": excluded_records(index),
         "damping_crossings_kmh": [kmh(v) for v in index.damping_crossings],
         "grid_dependent": bool(index.grid_dependent),
         "warnings": [*map(str, warnings), *pmi_warnings(index)],
@@ -537,8 +563,9 @@ def pmi_dict(index: IndexResult, settings: Settings, *, setup: str | None = None
 
 
 _SUMMARY_KEYS: tuple[str, ...] = (
-    "car", "track", "baseline", "speed_range_kmh", "road_class", "pmi", "abi", "pmi_half_step",
-    "abi_half_step", "pmi_normalised", "abi_normalised", "grid_dependent",
+    "car", "track", "baseline", "speed_range_kmh", "road_class", "complete", "coverage", "pmi",
+    "abi", "pmi_half_step", "abi_half_step", "pmi_partial", "abi_partial", "pmi_normalised",
+    "abi_normalised", "grid_dependent",
 )
 
 
@@ -546,7 +573,8 @@ def pmi_summary_table(doc: Mapping[str, Any]) -> pd.DataFrame:
     """One-row summary of a :func:`pmi_dict` document (``aeroride pmi --format csv``).
 
     Columns: ``car``, ``track``, (``baseline``), ``speed_min_kmh``, ``speed_max_kmh``,
-    ``road_class``, ``pmi``, ``abi``, ``pmi_half_step``, ``abi_half_step``,
+    ``road_class``, ``complete``, ``coverage``, ``pmi``, ``abi``, ``pmi_half_step``,
+    ``abi_half_step`` (empty when incomplete), ``pmi_partial``, ``abi_partial``,
     (``pmi_normalised``, ``abi_normalised``), ``grid_dependent``, ``n_unstable``,
     ``n_floor_contact``, ``n_excluded``, ``unstable_speeds`` (ranges, e.g.
     ``180-216 km/h``), ``excluded_speeds`` (reasons and ranges, e.g. ``floor contact at
@@ -564,7 +592,7 @@ def pmi_summary_table(doc: Mapping[str, Any]) -> pd.DataFrame:
             row[key] = np.nan if doc[key] is None else doc[key]
     row["n_unstable"] = len(doc["unstable_speeds_kmh"])
     row["n_floor_contact"] = len(doc["floor_contact_speeds_kmh"])
-    row["n_excluded"] = len(doc["excluded_speeds"])
+    row["n_excluded"] = len(doc["excluded_speeds_kmh"])
     row["unstable_speeds"] = _unstable_summary(doc)
     row["excluded_speeds"] = _excluded_summary(doc)
     return pd.DataFrame([row])
@@ -587,11 +615,16 @@ def pmi_summary_text(doc: Mapping[str, Any]) -> str:
         lines.append(("baseline", str(doc["baseline"])))
     lines += [
         ("track", f"{doc['track']} ({lo:g}-{hi:g} km/h, road class {doc['road_class']})"),
+        ("complete", "yes" if doc["complete"] else
+         f"NO (coverage {doc['coverage'] * 100:.1f} %): not comparable"),
         ("PMI", num(doc["pmi"], " N^2 m^2 m/s")),
         ("PMI at half step", num(doc["pmi_half_step"], " N^2 m^2 m/s")),
         ("ABI", num(doc["abi"], " m/s")),
         ("ABI at half step", num(doc["abi_half_step"], " m/s")),
     ]
+    if not doc["complete"]:
+        lines += [("PMI partial", num(doc["pmi_partial"], " N^2 m^2 m/s")),
+                  ("ABI partial", num(doc["abi_partial"], " m/s"))]
     if "pmi_normalised" in doc:
         lines += [("PMI / baseline", num(doc["pmi_normalised"])),
                   ("ABI / baseline", num(doc["abi_normalised"]))]
@@ -599,7 +632,7 @@ def pmi_summary_text(doc: Mapping[str, Any]) -> str:
         ("grid dependent", "yes" if doc["grid_dependent"] else "no"),
         ("unstable speeds", _counted(len(doc["unstable_speeds_kmh"]), _unstable_summary(doc))),
         ("floor-contact speeds", str(len(doc["floor_contact_speeds_kmh"]))),
-        ("excluded speeds", _counted(len(doc["excluded_speeds"]), _excluded_summary(doc))),
+        ("excluded speeds", _counted(len(doc["excluded_speeds_kmh"]), _excluded_summary(doc))),
     ]
     width = max(len(k) for k, _ in lines)
     return "\n".join(f"{k:<{width}}  {v}" for k, v in lines) + "\n"
