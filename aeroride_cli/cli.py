@@ -471,7 +471,8 @@ def pmi(
     fail_above: Annotated[float | None, typer.Option(
         "--fail-above", metavar="X", show_default=False,
         help="Exit with status 3 when the PMI (with --baseline: the normalised PMI) is "
-             "above X; the result is still printed and written.")] = None,
+             "above X or the index is incomplete; the result is still printed and "
+             "written.")] = None,
     fmt: FormatOpt = OutputFormat.table,
     out: OutOpt = None,
     speed_step: SpeedStepOpt = 2.5,
@@ -482,7 +483,9 @@ def pmi(
     """Pitch moment index (PMI) and aerobalance index (ABI) of a car on a track (Fig. 9-11).
 
     PMI in N^2 m^2 m/s, ABI in m/s (SI, as the paper). The index at half the speed step
-    is reported beside it; unstable, floor-contact and excluded speeds are flagged.
+    is reported beside it; unstable, floor-contact and excluded speeds are flagged. An
+    index with an excluded speed is incomplete: complete false, pmi and abi null, the
+    integrals over the evaluated speeds as pmi_partial and abi_partial.
     """
     settings = _settings(speed_step, max_speed, band, road_class)
     if jobs < -1:

@@ -492,8 +492,8 @@ def register(app: typer.Typer) -> None:
         "--plots/--no-plots", help="With --out: also write the PNG plots.")]
     fail_opt = Annotated[float | None, typer.Option(
         "--fail-above", metavar="X", show_default=False,
-        help="Exit with status 3 when any normalised PMI is above X, naming the row(s); "
-             "the table is still printed and written.")]
+        help="Exit with status 3 when any normalised PMI is above X or any row's index "
+             "is incomplete, naming the row(s); the table is still printed and written.")]
     aliases = ", ".join(ALIASES)
 
     @app.command()
@@ -537,8 +537,10 @@ def register(app: typer.Typer) -> None:
         Each variant's variance density is computed once over the speeds of all tracks
         and integrated per track; the unswept car is the baseline (normalised 1.0).
         Columns: car, track, param, value, pmi, pmi_normalised, abi, abi_normalised,
-        unstable_speeds_kmh, floor_contact_speeds_kmh, grid_dependent. For a grid,
-        param is 'p1;p2' and value 'p1=v1;p2=v2'. With --out, every finished setup is
+        unstable_speeds_kmh, floor_contact_speeds_kmh, grid_dependent, complete,
+        coverage, pmi_partial, abi_partial, excluded_speeds_kmh, excluded_speeds. Rows
+        with an incomplete index (null pmi) come last. For a grid, param is 'p1;p2' and
+        value 'p1=v1;p2=v2'. With --out, every finished setup is
         saved as it completes and a re-run of the same command resumes.
         """
         settings = c._settings(speed_step, max_speed, band, road_class)
@@ -633,8 +635,9 @@ def register(app: typer.Typer) -> None:
 
         Columns: case, then those of 'aeroride sweep'. --fail-above X (or the
         manifest's fail_above) exits with status 3 when any normalised PMI is above
-        X, naming the case. All setups of all cases are computed in one parallel run,
-        each distinct car once; with --out a re-run resumes.
+        X or any row's index is incomplete, naming the case. All setups of all cases
+        are computed in one parallel run, each distinct car once; with --out a re-run
+        resumes.
         """
         from aeroride_cli.sweep import load_manifest, manifest_cases
 

@@ -4,8 +4,8 @@
 ``PMI = integral_{V_min}^{V_max} sigma^2_M(V) dV`` by the trapezoidal rule on the
 analysis grid: grid speeds ``0, s, 2s, ...`` inside ``[V_min, V_max]`` plus ``V_min``
 and ``V_max`` themselves. Speeds whose result is not valid (no trim, floor contact,
-bump stop past its range, non-finite variance) are left out of the trapezoid and
-reported.
+bump stop past its range, a tyre or bump stop in tension, non-finite variance) are
+left out of the trapezoid and reported.
 """
 
 from __future__ import annotations
