@@ -199,9 +199,8 @@ def _frame(records: list[dict[str, Any]], columns: Sequence[str], form: str,
                 row[col] = speed_text[i][j]
             else:
                 row[col] = ";".join(f"{v:.12g}" for v in speeds.get(col, rec[col]))
-        for col in ("pmi", "abi", "pmi_normalised", "abi_normalised"):
-            if row[col] is None:
-                row[col] = float("nan")
+        # A withheld number (an incomplete index) is an empty cell, whatever the column.
+        row = {k: float("nan") if v is None else v for k, v in row.items()}
         rows.append(row)
     return pd.DataFrame(rows, columns=list(columns))
 
