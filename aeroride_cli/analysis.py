@@ -265,7 +265,8 @@ class IndexResult:
     grid_dependent : the index changes by more than 1 % at half the step, or a
         damping ratio crosses zero in range; after :func:`normalise`, also when the
         baseline's index is grid-dependent.
-    half_step_change : relative change of the (partial) PMI at half the step. [-]
+    half_step_change : relative change of the (partial) PMI at half the step, signed;
+        NaN when there is no PMI. [-]
     damping_crossings : speeds in range where a damping ratio changes sign. [m/s]
     baseline_grid_dependent : the baseline's index is grid-dependent (after
         :func:`normalise`).
@@ -303,21 +304,19 @@ class IndexResult:
         """Human-readable warnings about this index: grid dependence, then one line per
         kind of exclusion with its speed ranges, then incompleteness."""
         out = []
-        if self.grid_dependent:
-            parts = []
-            if self.half_step_change > GRID_DEPENDENCE_LIMIT or self.damping_crossings:
-                msg = ("index is grid-dependent: PMI changes by "
-                       f"{self.half_step_change * 100:+.1f} % at half the speed step")
-                if not math.isfinite(self.half_step_change):
-                    msg = "index is grid-dependent"
-                if self.damping_crossings:
-                    kmh = ", ".join(f"{v * 3.6:.1f}" for v in self.damping_crossings)
-                    msg += f"; a damping ratio crosses zero at {kmh} km/h"
-                parts.append(msg)
-            if self.baseline_grid_dependent:
-                parts.append("the baseline's index is grid-dependent: the normalised values "
-                             "depend on the speed step")
-            out += parts
+        rel = self.half_step_change
+        own = abs(rel) > GRID_DEPENDENCE_LIMIT or bool(self.damping_crossings)
+        if own:
+            msg = "index is grid-dependent"
+            if math.isfinite(rel):
+                msg += f": PMI changes by {rel * 100:+.1f} % at half the speed step"
+            if self.damping_crossings:
+                kmh = ", ".join(f"{v * 3.6:.1f}" for v in self.damping_crossings)
+                msg += f"; a damping ratio crosses zero at {kmh} km/h"
+            out.append(msg)
+        if self.baseline_grid_dependent:
+            out.append("the baseline's index is grid-dependent: the normalised values depend "
+                       "on the speed step")
         for code, text in excluded_ranges(self.excluded_speeds, self.step).items():
             n = sum(1 for _, r in self.excluded_speeds if r == code)
             out.append(f"{n} speed(s) excluded from the index ({code}): "
@@ -404,6 +403,10 @@ def index_from_density(vd: VarianceDensity, track: Track, road_class: str | None
                        ) -> IndexResult:
     """Integrate a car's variance density over a track's speed range.
 
+    A speed of the range (grid, range ends, half step) that is not valid is left out and
+    listed with its reason (:func:`exclusion_reasons`); the index is then incomplete and
+    its comparable numbers are None (:func:`withhold_incomplete`).
+
     Parameters
     ----------
     vd : VarianceDensity
@@ -440,7 +443,7 @@ def index_from_density(vd: VarianceDensity, track: Track, road_class: str | None
                      for i in np.flatnonzero(sel_half & ~valid))
     n_range = int(np.count_nonzero(sel_half))
     crossings = tuple(damping_crossings(v[sel_half], vd.damping_ratio[sel_half], lo, hi))
-    rel = abs(pmi_h / pmi - 1) if np.isfinite(pmi) and pmi > 0 else float("nan")
+    rel = pmi_h / pmi - 1 if np.isfinite(pmi) and pmi > 0 else float("nan")
     return withhold_incomplete(IndexResult(
         car=vd.car, track=track.name, speed_min=lo, speed_max=hi,
         road_class=cls, pmi=pmi, abi=abi, pmi_half_step=pmi_h, abi_half_step=abi_h,
@@ -450,7 +453,7 @@ def index_from_density(vd: VarianceDensity, track: Track, road_class: str | None
         aerobalance_var=np.where(valid[sel], ab[sel], np.nan),
         unstable_speeds=v[sel & vd.unstable], floor_contact_speeds=v[sel & vd.floor_contact],
         excluded_speeds=excluded, step=step, damping_crossings=crossings,
-        grid_dependent=bool(rel > GRID_DEPENDENCE_LIMIT or len(crossings) > 0),
+        grid_dependent=bool(abs(rel) > GRID_DEPENDENCE_LIMIT or len(crossings) > 0),
         half_step_change=rel,
     ))
 

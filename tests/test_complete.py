@@ -349,3 +349,21 @@ def test_paper_json_has_sanity_warnings(tmp_path: Path) -> None:
     assert r.exit_code == 0, r.output
     warnings = json.loads(r.stdout)["warnings"]
     assert any(w.startswith(f"{path}: front.tyre_rate") for w in warnings)
+
+
+def test_sweep_chart_labels_incomplete_rows() -> None:
+    """The normalised-PMI chart has no bar for an incomplete row and says so."""
+    from aeroride_cli.cli_sweep import _pmi_chart
+
+    rows = [{"param": "baseline", "value": None, "track": "c1", "pmi_normalised": 1.0,
+             "complete": True},
+            {"param": "front_gap", "value": 2.0, "track": "c1", "pmi_normalised": None,
+             "complete": False},
+            {"param": "front_gap", "value": 4.0, "track": "c1", "pmi_normalised": 0.9,
+             "complete": True}]
+    fig = _pmi_chart(rows, [Track("c1", 10.0, 20.0)], False, "t")
+    ax = fig.axes[0]
+    labels = [t.get_text() for t in ax.get_xticklabels()]
+    assert [lab.endswith("(incomplete)") for lab in labels] == [False, True, False]
+    heights = [p.get_height() for p in ax.patches]
+    assert math.isnan(heights[1]) and heights[2] == pytest.approx(0.9)
