@@ -42,7 +42,6 @@ import math
 import os
 import re
 import tempfile
-import zipfile
 from collections.abc import Callable, Iterator, Mapping, Sequence
 from dataclasses import dataclass
 from functools import lru_cache
@@ -680,12 +679,34 @@ def _density_from_arrays(arrays: Mapping[str, np.ndarray]) -> VarianceDensity:
     return VarianceDensity(**kw)
 
 
+#: Name of the array that holds a point's key inside its file.
+_KEY_ARRAY = "__key__"
+
+
+def _check_density(vd: VarianceDensity, speeds: np.ndarray) -> bool:
+    """``vd`` holds one value (row) per speed of ``speeds``, at exactly those speeds."""
+    n = speeds.shape[0]
+    if vd.speed.shape != speeds.shape or not np.array_equal(vd.speed, speeds):
+        return False
+    if not isinstance(vd.car, str) or not isinstance(vd.step, float):
+        return False
+    for name, a in _density_arrays(vd).items():
+        if name in ("car", "step"):
+            continue
+        if a.ndim == 0 or a.shape[0] != n:
+            return False
+    return True
+
+
 class PointStore:
     """Saved points of a sweep, one ``KEY.npz`` per point in a directory.
 
     Each file is written atomically (temporary file, then :func:`os.replace`), so a
-    killed run leaves only whole points. A file that cannot be read, or whose speeds
-    differ, is treated as missing and recomputed.
+    killed run leaves only whole points, and it holds its own key. A saved point is
+    used only when it is a regular file that reads completely, holds the key it is
+    filed under, the same speeds, and one value per speed in every array; anything
+    else (an empty or truncated file, a file copied under another key, an unreadable
+    file, a fifo) is treated as missing: the point is recomputed and saved again.
     """
 
     def __init__(self, directory: str | os.PathLike[str]) -> None:
@@ -702,24 +723,40 @@ class PointStore:
         return self.directory / f"{key}.npz"
 
     def load(self, key: str, speeds: np.ndarray) -> VarianceDensity | None:
-        """The saved density of a point, or None."""
+        """The saved density of a point, or None when it is missing or not trusted.
+
+        Parameters
+        ----------
+        key : str
+            The point's key (:func:`point_key`).
+        speeds : numpy.ndarray
+            The speeds the point must have been computed at. [m/s]
+        """
         path = self.path(key)
-        if not path.is_file():
-            return None
         try:
+            # A regular file only (is_file follows a link): a fifo or device there is
+            # never opened.
+            if not path.is_file():
+                return None
             with np.load(path, allow_pickle=False) as npz:
                 arrays = {k: npz[k] for k in npz.files}
+            stored = arrays.get(_KEY_ARRAY)
+            if stored is None or stored.shape != () or str(stored) != key:
+                return None
             vd = _density_from_arrays(arrays)
-        except (OSError, ValueError, KeyError, TypeError, zipfile.BadZipFile):
-            return None
-        if vd.speed.shape != speeds.shape or not np.array_equal(vd.speed, speeds):
+            speeds = np.asarray(speeds, dtype=np.float64)
+            if not _check_density(vd, speeds):
+                return None
+        except Exception:  # noqa: BLE001 - any damaged file is a missing point
             return None
         return vd
 
     def save(self, key: str, vd: VarianceDensity) -> None:
-        """Save a point atomically."""
+        """Save a point atomically, with its key."""
         buf = io.BytesIO()
-        np.savez(buf, **_density_arrays(vd))  # type: ignore[arg-type]
+        arrays = _density_arrays(vd)
+        arrays[_KEY_ARRAY] = np.asarray(key)
+        np.savez(buf, **arrays)  # type: ignore[arg-type]
         try:
             _write_atomic(self.path(key), buf.getvalue())
         except OSError as exc:
