@@ -1120,6 +1120,9 @@ def load_manifest(path: str | os.PathLike[str]) -> Manifest:
         if not found.is_absolute():
             found = here / found
         if not found.is_file():
+            if found.exists():
+                raise err(key, f"{str(found)!r} is not a regular file (a named pipe, "
+                               "device or directory); give the path of a file on disk")
             raise err(key, f"file {str(found)!r} not found")
         return found
 

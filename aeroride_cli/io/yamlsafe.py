@@ -18,7 +18,9 @@ so a hostile document is refused in milliseconds. Plain numbers in YAML 1.2 form
 
 from __future__ import annotations
 
+import os
 import re
+import stat
 from pathlib import Path
 from typing import Any
 
@@ -28,7 +30,7 @@ from yaml.nodes import MappingNode, Node, ScalarNode, SequenceNode
 
 from aeroride_cli.errors import InputError
 
-__all__ = ["read_yaml", "MAX_BYTES", "MAX_ALIASES", "MAX_NODES", "MAX_DEPTH"]
+__all__ = ["read_yaml", "read_regular_file", "MAX_BYTES", "MAX_ALIASES", "MAX_NODES", "MAX_DEPTH"]
 
 MAX_BYTES = 1_000_000
 """Default largest file accepted. [bytes]"""
@@ -219,11 +221,37 @@ class StrictSafeLoader(yaml.SafeLoader):
 StrictSafeLoader.add_implicit_resolver(_FLOAT_TAG, _FLOAT_12, list("-+0123456789"))
 
 
-def _read_bytes(path: Path, max_bytes: int, source: str) -> bytes:
-    """Read at most ``max_bytes`` bytes, refusing larger files and unreadable paths."""
+def _kind_of(mode: int) -> str:
+    """What a non-regular file is, in words."""
+    if stat.S_ISFIFO(mode):
+        return "a named pipe (fifo)"
+    if stat.S_ISCHR(mode):
+        return "a character device"
+    if stat.S_ISBLK(mode):
+        return "a block device"
+    if stat.S_ISSOCK(mode):
+        return "a socket"
+    if stat.S_ISDIR(mode):
+        return "a directory"
+    return "not a regular file"
+
+
+def read_regular_file(path: Path, max_bytes: int, source: str) -> bytes:
+    """The bytes of a regular file of at most ``max_bytes`` bytes.
+
+    The file is opened without blocking and checked with ``fstat`` on the open
+    descriptor before anything is read, so a named pipe (which would wait for a
+    writer forever), a device (``/dev/zero`` never ends), a socket or a directory is
+    refused at once, also through a symbolic link.
+
+    Raises
+    ------
+    InputError
+        For a missing, unreadable, non-regular or too large file, naming ``source``.
+    """
+    flags = os.O_RDONLY | getattr(os, "O_NONBLOCK", 0) | getattr(os, "O_BINARY", 0)
     try:
-        with path.open("rb") as fh:
-            raw = fh.read(max_bytes + 1)
+        fd = os.open(path, flags)
     except FileNotFoundError:
         raise InputError("file not found", source=source) from None
     except IsADirectoryError:
@@ -232,11 +260,34 @@ def _read_bytes(path: Path, max_bytes: int, source: str) -> bytes:
         raise InputError("permission denied: cannot read the file", source=source) from None
     except OSError as exc:
         raise InputError(f"cannot read the file ({exc.strerror or exc})", source=source) from None
+    try:
+        mode = os.fstat(fd).st_mode
+        if not stat.S_ISREG(mode):
+            what = _kind_of(mode)
+            if stat.S_ISDIR(mode):
+                raise InputError("is a directory, not a YAML file", source=source)
+            raise InputError(f"is {what}, not a regular file; refusing to read it "
+                             "(give the path of a file on disk)", source=source)
+        if getattr(os, "O_NONBLOCK", 0) and hasattr(os, "set_blocking"):
+            os.set_blocking(fd, True)
+        with os.fdopen(fd, "rb") as fh:
+            fd = -1
+            raw = fh.read(max_bytes + 1)
+    except OSError as exc:
+        raise InputError(f"cannot read the file ({exc.strerror or exc})", source=source) from None
+    finally:
+        if fd >= 0:
+            os.close(fd)
     if len(raw) > max_bytes:
         raise InputError(
             f"file is larger than {max_bytes} bytes; refusing to read it", source=source
         )
     return raw
+
+
+def _read_bytes(path: Path, max_bytes: int, source: str) -> bytes:
+    """Read at most ``max_bytes`` bytes of a regular file (:func:`read_regular_file`)."""
+    return read_regular_file(path, max_bytes, source)
 
 
 def _decode(raw: bytes, source: str) -> str:
