@@ -362,17 +362,28 @@ def _road_for_plots(settings: "Settings", tracks: Sequence["Track"]) -> str:
     return settings.road_class or tracks[0].road_class
 
 
-def _sweep_plots(outdir: "OutDir", result: "CaseResult", run: "SweepRun",
-                 records: list[dict[str, Any]], settings: "Settings") -> None:
-    from aeroride_cli import cli as c
+def _sweep_plots(result: "CaseResult", run: "SweepRun", records: list[dict[str, Any]],
+                 settings: "Settings") -> dict[str, bytes]:
+    """The PNG plots of a sweep, rendered (name -> bytes)."""
     from aeroride_cli.report import sweep_plots
+    from aeroride_cli.report.plots import figure_png
 
     road = _road_for_plots(settings, run.tracks)
-    c._save_figure(outdir, "sweep_variance_density.png",
-                   lambda: sweep_plots.sweep_variance_density_figure(result, run.tracks, road))
-    c._save_figure(outdir, "sweep_pmi.png", lambda: _pmi_chart(
-        records, run.tracks, False, f"Normalised PMI - {result.densities[0][1].car}"))
-    c._save_figure(outdir, "sweep_aero.png", lambda: sweep_plots.sweep_aero_figure(result))
+    return {
+        "sweep_variance_density.png": figure_png(
+            sweep_plots.sweep_variance_density_figure(result, run.tracks, road)),
+        "sweep_pmi.png": figure_png(_pmi_chart(
+            records, run.tracks, False, f"Normalised PMI - {result.densities[0][1].car}")),
+        "sweep_aero.png": figure_png(sweep_plots.sweep_aero_figure(result)),
+    }
+
+
+def _write_set(outdir: "OutDir", files: dict[str, bytes | str], members: Sequence[str]) -> None:
+    """Write one run's files as a set, all or none (:func:`~aeroride_cli.report.files.
+    commit_set`): every file is rendered before any is written, and files of an
+    earlier run of the command that this run does not write (plots after
+    ``--no-plots``) are removed when they are still exactly as aeroride wrote them."""
+    outdir.write_all(files, members=members)
 
 
 # ---------------------------------------------------------------------------------------
@@ -504,10 +515,12 @@ def register(app: typer.Typer) -> None:
 
         speed_text = _speed_text(run)
         if outdir is not None:
-            outdir.write("sweep.csv", tables.to_csv(_frame(records, columns, "csv")))
-            outdir.write("sweep.json", tables.to_json(doc()))
+            files: dict[str, bytes | str] = {
+                "sweep.csv": tables.to_csv(_frame(records, columns, "csv")),
+                "sweep.json": tables.to_json(doc())}
             if plots:
-                _sweep_plots(outdir, run.cases[0], run, records, settings)
+                files.update(_sweep_plots(run.cases[0], run, records, settings))
+            _write_set(outdir, files, SWEEP_FILES)
         _emit(fmt, records, columns, speed_text, doc)
         if not quiet:
             c._report_written(outdir)
@@ -588,11 +601,15 @@ def register(app: typer.Typer) -> None:
             })
 
         if outdir is not None:
-            outdir.write("batch.csv", tables.to_csv(_frame(records, columns, "csv")))
-            outdir.write("batch.json", tables.to_json(doc()))
+            from aeroride_cli.report.plots import figure_png
+
+            files: dict[str, bytes | str] = {
+                "batch.csv": tables.to_csv(_frame(records, columns, "csv")),
+                "batch.json": tables.to_json(doc())}
             if plots:
-                c._save_figure(outdir, "batch_pmi.png", lambda: _pmi_chart(
+                files["batch_pmi.png"] = figure_png(_pmi_chart(
                     records, tracks, True, f"Normalised PMI - {m.path.name}"))
+            _write_set(outdir, files, BATCH_FILES)
         _emit(fmt, records, columns, _speed_text(run), doc)
         if not quiet:
             c._report_written(outdir)

@@ -3,26 +3,52 @@
 Every file is written to a temporary file in the target directory and moved into
 place with :func:`os.replace`, so a reader never sees half a file and an interrupted
 run leaves the previous file intact. :meth:`OutDir.write_all` does that for a
-command's whole set of files: every temporary file is written (and synced) first,
-and only when all of them are complete are they moved into place, so a full disk or
-a read-only directory leaves every earlier result as it was. Paths of the command's
-input files (setup, track, baseline) are protected: a result is never written over
-one of them. A file is written into its directory only: a symbolic link of the
-same name there is replaced, not followed.
+command's whole *set* of files (:func:`commit_set`):
+
+1. every file is written and synced into a staging directory
+   ``DIR/.aeroride-stage-PID-XXXX/`` (a full disk, a read-only directory or a kill
+   here leaves every earlier result as it was; the staging directory is removed);
+2. a commit record ``.aeroride-commit.json`` is written (atomically) into the staging
+   directory: from then on the set is committed;
+3. the files are moved into place, files of the command's earlier set that this run
+   does not write (``sweep_*.png`` after ``--no-plots``) are removed - only when
+   their content is still byte for byte what aeroride wrote (the digests are kept in
+   ``DIR/.aeroride-outputs.json``), never a file a user wrote or edited - and the
+   staging directory is removed.
+
+A run killed during step 3 (a window of a few renames) is completed by the next
+command writing to the directory (:func:`recover`, called by
+:func:`prepare_out_dir`), so the directory holds one run's set, whole. Paths of the
+command's input files (setup, track, baseline) are protected: a result is never
+written over one of them. A file is written into its directory only: a symbolic
+link of the same name there is replaced, not followed.
 """
 
 from __future__ import annotations
 
 import errno
+import hashlib
+import json
 import os
+import shutil
 import tempfile
+import time
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 from aeroride_cli.errors import OutputError
 
-__all__ = ["OutDir", "prepare_out_dir", "write_atomic", "write_all_atomic"]
+__all__ = ["RECORD_NAME", "STAGE_PREFIX", "OutDir", "commit_set", "prepare_out_dir",
+           "recover", "write_atomic", "write_all_atomic"]
+
+#: Prefix of the staging directories of :func:`commit_set` (``.aeroride-stage-PID-``).
+STAGE_PREFIX = ".aeroride-stage-"
+#: Commit record inside a staging directory.
+COMMIT_NAME = ".aeroride-commit.json"
+#: Digests of the files aeroride wrote in an output directory.
+RECORD_NAME = ".aeroride-outputs.json"
 
 
 def _describe(exc: OSError) -> str:
@@ -186,6 +212,239 @@ def write_all_atomic(files: Mapping[str | os.PathLike[str], bytes | str],
     return targets
 
 
+def _digest(path: Path) -> str | None:
+    """SHA-256 of a regular file (not followed through a link), or None."""
+    try:
+        if path.is_symlink() or not path.is_file():
+            return None
+        return hashlib.sha256(path.read_bytes()).hexdigest()
+    except OSError:
+        return None
+
+
+def _fsync_dir(directory: Path) -> None:
+    """Make the renames in ``directory`` durable (where the platform allows it)."""
+    try:
+        fd = os.open(directory, os.O_RDONLY)
+    except OSError:
+        return
+    try:
+        os.fsync(fd)
+    except OSError:
+        pass
+    finally:
+        os.close(fd)
+
+
+def _write_synced(path: Path, payload: bytes) -> None:
+    with open(path, "wb") as fh:
+        fh.write(payload)
+        fh.flush()
+        os.fsync(fh.fileno())
+    os.chmod(path, 0o644)
+
+
+def _read_record(directory: Path) -> dict[str, str]:
+    """Name -> SHA-256 of the files aeroride wrote in ``directory`` ({} if none)."""
+    try:
+        data = json.loads((directory / RECORD_NAME).read_text(encoding="utf-8"))
+        files = data.get("files", {})
+        return {str(k): str(v) for k, v in files.items()} if isinstance(files, dict) else {}
+    except (OSError, ValueError, AttributeError):
+        return {}
+
+
+def _write_record(directory: Path, record: dict[str, str]) -> None:
+    text = json.dumps({"written_by": "aeroride", "files": dict(sorted(record.items()))},
+                      indent=1) + "\n"
+    tmp = _stage(directory / RECORD_NAME, text.encode("utf-8"))
+    try:
+        os.replace(tmp, directory / RECORD_NAME)
+    except BaseException:
+        _unlink(tmp)
+        raise
+
+
+def _apply(directory: Path, stage: Path, commit: Mapping[str, Any]) -> list[Path]:
+    """Move a committed set into place, remove the stale files, update the record."""
+    moved: list[Path] = []
+    digests: dict[str, str] = dict(commit["files"])
+    for name in digests:
+        src = stage / name
+        if os.path.lexists(src):
+            os.replace(src, directory / name)
+        moved.append(directory / name)
+    for name, digest in dict(commit["remove"]).items():
+        target = directory / name
+        if _digest(target) == digest:       # still exactly what aeroride wrote
+            _unlink(str(target))
+    if commit.get("record"):
+        record = _read_record(directory)
+        for name in commit["remove"]:
+            record.pop(name, None)
+        record.update(digests)
+        _write_record(directory, record)
+    _fsync_dir(directory)
+    shutil.rmtree(stage, ignore_errors=True)
+    return moved
+
+
+def _stage_owner_alive(stage: Path) -> bool:
+    """The staging directory belongs to another process that is still running."""
+    pid_text = stage.name.removeprefix(STAGE_PREFIX).split("-", 1)[0]
+    try:
+        pid = int(pid_text)
+    except ValueError:
+        return False
+    if pid == os.getpid():
+        return False
+    if os.name == "nt":  # os.kill would end the process there: go by the age instead
+        try:
+            return time.time() - stage.stat().st_mtime < 600
+        except OSError:
+            return False
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except (PermissionError, OSError):
+        return True
+    return True
+
+
+def recover(directory: str | os.PathLike[str]) -> list[str]:
+    """Finish or discard the set commits a killed run left in ``directory``.
+
+    A staging directory with a commit record is a committed set: its remaining files
+    are moved into place (:func:`commit_set`, step 3). One without is a set that was
+    still being written: it is removed, and the files in place stay as they were.
+    Staging directories of a process that is still running are left alone.
+
+    Returns
+    -------
+    list of str
+        The names of the files moved into place.
+    """
+    d = Path(directory)
+    done: list[str] = []
+    try:
+        stages = [p for p in d.iterdir()
+                  if p.name.startswith(STAGE_PREFIX) and p.is_dir() and not p.is_symlink()]
+    except OSError:
+        return done
+    for stage in sorted(stages):
+        if _stage_owner_alive(stage):
+            continue
+        try:
+            commit = json.loads((stage / COMMIT_NAME).read_text(encoding="utf-8"))
+            valid = (isinstance(commit, dict) and isinstance(commit.get("files"), dict)
+                     and isinstance(commit.get("remove"), dict)
+                     and all(_plain_name(n) for n in (*commit["files"], *commit["remove"])))
+        except (OSError, ValueError):
+            valid = False
+        if not valid:
+            shutil.rmtree(stage, ignore_errors=True)
+            continue
+        try:
+            done.extend(p.name for p in _apply(d, stage, commit))
+        except OSError:
+            pass
+    return done
+
+
+def _plain_name(name: Any) -> bool:
+    return (isinstance(name, str) and bool(name) and name not in (".", "..")
+            and "/" not in name and os.sep not in name
+            and name not in (RECORD_NAME, COMMIT_NAME))
+
+
+def commit_set(directory: str | os.PathLike[str], files: Mapping[str, bytes | str],
+               inputs: Iterable[str | os.PathLike[str]] = (),
+               members: Iterable[str] = ()) -> list[Path]:
+    """Write a set of files into one directory, all or none, as one run's set.
+
+    Parameters
+    ----------
+    directory : path-like
+        The output directory (it must exist).
+    files : mapping of str to bytes or str
+        File names (plain names in ``directory``) and contents; ``str`` is encoded as
+        UTF-8 (newlines written as given).
+    inputs : iterable of path-like
+        Input files of the command; writing over one of them is refused (before
+        anything is written).
+    members : iterable of str
+        Every name the command's set can hold. A member not in ``files`` that is
+        still exactly the file aeroride wrote there (by its SHA-256 in
+        :data:`RECORD_NAME`, kept only for sets with members) is removed with the
+        commit, so no file of an earlier run is left beside this run's; any other
+        file is never touched.
+
+    Returns
+    -------
+    list of Path
+        The paths written, in order.
+
+    Raises
+    ------
+    OutputError
+        When a target is an input file or a directory, or a file cannot be written
+        (read-only directory, full disk, ...); then no file has changed.
+    """
+    d = Path(directory).expanduser().resolve()
+    protected = list(inputs)
+    for name in files:
+        if not _plain_name(name):
+            raise OutputError(f"cannot write {name!r} into {d}: not a plain file name")
+        _check_target(d / name, protected)
+    recover(d)
+    member_names = list(members)
+    record = _read_record(d) if member_names else {}
+    remove: dict[str, str] = {}
+    for name in member_names:
+        if name in files or not _plain_name(name):
+            continue
+        digest = _digest(d / name)
+        if digest is not None and record.get(name) == digest:
+            remove[name] = digest
+    try:
+        stage = Path(tempfile.mkdtemp(prefix=f"{STAGE_PREFIX}{os.getpid()}-", dir=d))
+    except OSError as exc:
+        raise OutputError(f"cannot write to {d}: {_describe(exc)}; no file was changed"
+                          ) from None
+    committed = False
+    try:
+        digests: dict[str, str] = {}
+        for name, data in files.items():
+            payload = _payload(data)
+            try:
+                _write_synced(stage / name, payload)
+            except OSError as exc:
+                raise OutputError(f"cannot write {d / name}: {_describe(exc)}; no file "
+                                  "was changed") from None
+            digests[name] = hashlib.sha256(payload).hexdigest()
+        commit = {"files": digests, "remove": remove, "record": bool(member_names)}
+        try:
+            _write_synced(stage / f".{COMMIT_NAME}.tmp",
+                          json.dumps(commit, indent=1).encode("utf-8"))
+            _fsync_dir(stage)
+            os.replace(stage / f".{COMMIT_NAME}.tmp", stage / COMMIT_NAME)
+            _fsync_dir(stage)
+        except OSError as exc:
+            raise OutputError(f"cannot write to {d}: {_describe(exc)}; no file was "
+                              "changed") from None
+        committed = True
+        try:
+            return _apply(d, stage, commit)
+        except OSError as exc:
+            raise OutputError(f"cannot finish writing into {d}: {_describe(exc)}; the "
+                              "next aeroride command writing there completes the set"
+                              ) from None
+    finally:
+        if not committed:
+            shutil.rmtree(stage, ignore_errors=True)
+
+
 @dataclass(frozen=True)
 class OutDir:
     """An output directory ready for writing, with the inputs it must not overwrite.
@@ -216,21 +475,23 @@ class OutDir:
         self.written.append(out)
         return out
 
-    def write_all(self, files: Mapping[str, bytes | str]) -> list[Path]:
-        """Write several files inside the directory, all or none.
+    def write_all(self, files: Mapping[str, bytes | str],
+                  members: Iterable[str] = ()) -> list[Path]:
+        """Write several files inside the directory, all or none (:func:`commit_set`).
 
         Parameters
         ----------
         files : mapping of str to bytes or str
             File names (in the directory) and contents.
+        members : iterable of str
+            Every name the command's set can hold; see :func:`commit_set`.
 
         Raises
         ------
         OutputError
-            See :func:`write_all_atomic`; then no file has changed.
+            See :func:`commit_set`; then no file has changed.
         """
-        out = write_all_atomic({self.path / name: data for name, data in files.items()},
-                               self.inputs)
+        out = commit_set(self.path, files, self.inputs, members)
         self.written.extend(out)
         return out
 
@@ -280,4 +541,5 @@ def prepare_out_dir(path: str | os.PathLike[str], inputs: Iterable[str | os.Path
     except OSError as exc:
         raise OutputError(f"cannot write to the --out directory {directory}: {_describe(exc)}"
                           ) from None
+    recover(directory)
     return OutDir(directory, protected)
