@@ -115,7 +115,7 @@ def without_foreign(text: str) -> str:
     """The text without lines that run other programs (pip, pytest, dask ...)."""
     keep = []
     for line in text.splitlines():
-        bare = line.strip().lstrip("$ ").lstrip("- run: ")
+        bare = re.sub(r"^(?:\$ |- run: |run: )", "", line.strip())
         if not bare.startswith(FOREIGN_COMMANDS):
             keep.append(line)
     return "\n".join(keep)
