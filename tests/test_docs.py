@@ -92,6 +92,11 @@ def produced(tmp_path_factory: pytest.TempPathFactory) -> dict[str, set[str]]:
     doc = json.loads(run("sweep", "-p", "rear_gap=4", "-t", "circuit1", "-q", *FAST,
                          "-f", "json").stdout)
     out["sweep"] = set(doc["columns"]) | keys(doc)
+    manifest = tmp / "m.yaml"
+    manifest.write_text("cars: [f3-baseline]\ntracks: [circuit1]\n"
+                        "settings: {speed_step: 20}\n")
+    doc = json.loads(run("batch", manifest, "-q", "-f", "json").stdout)
+    out["batch"] = set(doc["columns"]) | keys(doc)
     return out
 
 
@@ -257,6 +262,18 @@ def test_sweep_columns_are_produced(produced: dict[str, set[str]]) -> None:
     assert len(names) >= 10
     missing = [n for n in names if n not in produced["sweep"]]
     assert not missing, missing
+
+
+def test_sweep_and_batch_json_keys_are_produced(produced: dict[str, set[str]]) -> None:
+    text = (ROOT / "docs" / "sweep.md").read_text()
+    sweep_keys = re.search(r"JSON is one object:(.*?)There is never", text, re.S)
+    batch_keys = re.search(r"`batch.json` \(keys (.*?)\)", text, re.S)
+    assert sweep_keys and batch_keys
+    for cmd, found in (("sweep", sweep_keys), ("batch", batch_keys)):
+        names = [n for n in re.findall(r"`([a-z_]+)`", found.group(1))]
+        assert len(names) >= 8, (cmd, names)
+        missing = [n for n in names if n not in produced[cmd]]
+        assert not missing, (cmd, missing)
 
 
 # ---------------------------------------------------------------------------------------

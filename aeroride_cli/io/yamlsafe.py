@@ -270,7 +270,7 @@ def read_regular_file(path: Path, max_bytes: int, source: str) -> bytes:
                              "(give the path of a file on disk)", source=source)
         if getattr(os, "O_NONBLOCK", 0) and hasattr(os, "set_blocking"):
             os.set_blocking(fd, True)
-        with os.fdopen(fd, "rb") as fh:
+        with open(fd, "rb") as fh:
             fd = -1
             raw = fh.read(max_bytes + 1)
     except OSError as exc:

@@ -237,7 +237,10 @@ def _fsync_dir(directory: Path) -> None:
 
 
 def _write_synced(path: Path, payload: bytes) -> None:
-    with open(path, "wb") as fh:
+    """Create ``path`` (it must not exist), write ``payload`` and sync it."""
+    fd = os.open(path, os.O_WRONLY | os.O_CREAT | os.O_EXCL | getattr(os, "O_BINARY", 0),
+                 0o644)
+    with os.fdopen(fd, "wb") as fh:
         fh.write(payload)
         fh.flush()
         os.fsync(fh.fileno())
@@ -431,7 +434,8 @@ def commit_set(directory: str | os.PathLike[str], files: Mapping[str, bytes | st
             os.replace(stage / f".{COMMIT_NAME}.tmp", stage / COMMIT_NAME)
             _fsync_dir(stage)
         except OSError as exc:
-            raise OutputError(f"cannot write to {d}: {_describe(exc)}; no file was "
+            first = d / next(iter(files), "")
+            raise OutputError(f"cannot write {first}: {_describe(exc)}; no file was "
                               "changed") from None
         committed = True
         try:
