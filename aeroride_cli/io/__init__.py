@@ -230,7 +230,7 @@ def car_from_dict(data: dict[str, Any], source: str) -> Car:
     Parameters
     ----------
     data : dict
-        The setup mapping in file units (interface-spec).
+        The setup mapping in file units (docs/setup-format.md).
     source : str
         Where it came from (a path), for messages; its stem names a car without
         ``name``.
@@ -320,7 +320,7 @@ def _axle_dict(axle: Axle, where: str) -> dict[str, Any]:
 
 
 def setup_to_dict(car: Car) -> dict[str, Any]:
-    """The setup-file mapping (file units, interface-spec keys) of an SI car.
+    """The setup-file mapping (file units, the keys of docs/setup-format.md) of an SI car.
 
     The inverse of :func:`car_from_dict`: ``car_from_dict(setup_to_dict(car), src)``
     equals ``car`` up to float rounding (values are rounded to 12 significant digits so

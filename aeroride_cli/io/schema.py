@@ -1,4 +1,4 @@
-"""Pydantic models of the setup and track files, in file units (interface-spec).
+"""Pydantic models of the setup and track files, in file units (docs/setup-format.md).
 
 The models only validate; SI conversion happens in :mod:`aeroride_cli.io`. Numbers are
 strict-ish: an ``int`` or ``float`` (never a bool or a string such as ``"12"``), finite.
