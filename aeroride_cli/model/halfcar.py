@@ -25,14 +25,23 @@ def ride_heights(car: Car, x: FloatArray, z_rf: float, z_rr: float,
     """Front, rear and effective rear ride heights of a state. [m]
 
     The effective rear height carries the induced angle of attack (paper eq. 21):
-    ``h_r,eff = h_r + (L/V)(z_s' - L theta')``; at ``V = 0`` it equals ``h_r``.
+    ``h_r,eff = h_r + (L/V)(z_s' - L theta') - (z_rf - z_rr)``. The last term, with the
+    ``road`` reference only, takes the heave-induced angle relative to the mean ground
+    slope ``(z_rf - z_rr) / L`` over the wheelbase: the air follows undulations much
+    longer than the car, so a car climbing a long hill at the hill's own slope sees no
+    induced angle. With ``inertial`` the ground is flat and the term is zero. At
+    ``V = 0`` there is no air flow and ``h_r,eff = h_r``.
     """
     a, b, L = car.a, car.b, car.wheelbase
     zs, th, vs, om = x[0], x[1], x[4], x[5]
     road = car.aero.ride_height_reference == "road"
     hf = car.ride_height_front + zs + a * th - (z_rf if road else 0.0)
     hr = car.ride_height_rear + zs - b * th - (z_rr if road else 0.0)
-    hr_eff = hr + (L / speed) * (vs - L * om) if speed > 0 else hr
+    if speed > 0:
+        ground = (z_rf - z_rr) if road else 0.0
+        hr_eff = hr + (L / speed) * (vs - L * om) - ground
+    else:
+        hr_eff = hr
     return hf, hr, hr_eff
 
 

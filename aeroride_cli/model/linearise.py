@@ -4,8 +4,12 @@
 ``x = [z_s, theta, z_uf, z_ur, z_s', theta', z_uf', z_ur']`` (increments from the
 trim). The derivatives are analytic: wheel rate of the spring + bump stop at the
 trim travel, ride-height derivatives of the aero maps, and aero damping from the
-induced angle of attack ``h_r,eff = h_r + (L/V)(z_s' - L theta')`` (paper eq. 21 with
-the signs of model-spec section 2). Everything is batched over speeds.
+induced angle of attack ``h_r,eff = h_r + (L/V)(z_s' - L theta') - (z_rf - z_rr)``
+(paper eq. 21 with consistent signs; the ground-slope term with the ``road`` reference
+only, see :func:`aeroride_cli.model.halfcar.ride_heights`). That term holds no state,
+so it enters only the road-input columns ``B`` and ``D`` of the aero outputs: the map
+sees ``h_f`` and ``h_r,eff``, which both fall by 1 per unit ``z_rf`` and do not depend
+on ``z_rr``. Everything is batched over speeds.
 """
 
 from __future__ import annotations
@@ -150,7 +154,11 @@ def linearize(car: Car, trim: TrimResult) -> LinearModel:
     Kq[:, 2, 2] -= kt[0]
     Kq[:, 3, 3] -= kt[1]
     Cq = (Ps * cw[None, :]) @ X - (Pa @ damp) @ Hv
-    Er = road * (Pa @ stiff)                             # -Pa stiff (-I)
+    # Road -> map heights (h_f, h_r,eff): -road [[1, 0], [1, 0]] (the rear one through
+    # h_r and the ground-slope term cancel on z_rr); the aero force on the body is
+    # -Pa stiff times it. At V = 0 stiff is zero.
+    Hr = np.array([[1.0, 0.0], [1.0, 0.0]])
+    Er = road * ((Pa @ stiff) @ Hr)
     Er[:, 2, 0] += kt[0]
     Er[:, 3, 1] += kt[1]
 
@@ -171,8 +179,8 @@ def linearize(car: Car, trim: TrimResult) -> LinearModel:
     def aero_row(row: int, g_f: FloatArray, g_r: FloatArray) -> None:
         C[:, row, :4] = g_f[:, None] * Hq[0] + g_r[:, None] * Hq[1]
         C[:, row, 4:] = (g_r * lv)[:, None] * Hv[1]
-        D[:, row, 0] = -road * g_f
-        D[:, row, 1] = -road * g_r
+        D[:, row, 0] = -road * (g_f + g_r)
+        D[:, row, 1] = 0.0
 
     aero_row(0, qs * L * c.cm_hf, qs * L * c.cm_hr)
     aero_row(1, c.ab_hf, c.ab_hr)
