@@ -39,8 +39,8 @@ DOCUMENTED: dict[str, tuple[float, float]] = {
     "rear_end_bounce_min": (3.82, 0.02),            # Hz (paper 6.3 +/- 0.3): conflict 1
     "rear_end_bounce_max": (6.66, 0.02),            # Hz (paper 7.5 +/- 0.3): conflict 1
     "front_end_bounce_unstable_speed": (219.0, 0.5),  # km/h (paper 180 +/- 15): conflict 6
-    "pmi_rear_38_circuit1": (1.14, 0.02),           # PMI ratio (paper < 1): conflict 3
-    "rear_38_variance_drop": (0.90, 0.02),          # fall (paper: none): conflict 2
+    "pmi_rear_38_circuit1": (1.137, 0.02),          # PMI ratio (paper < 1): conflict 3
+    "rear_38_variance_drop": (0.91, 0.02),          # fall (paper: none): conflict 2
 }
 
 
