@@ -1,0 +1,86 @@
+"""The ``aeroride rig`` command: the 7-post-rig arrangement that reproduces the track.
+
+:func:`register` adds the command to the Typer app of :mod:`aeroride_cli.cli` and reuses
+that module's option types and error handling. The physics is in
+:mod:`aeroride_cli.model.rig`, the table and plot in :mod:`aeroride_cli.report.rig`; see
+``docs/cli.md``.
+
+This module deliberately does not use ``from __future__ import annotations``: the
+command is defined inside :func:`register` and Typer reads its annotations.
+"""
+
+from typing import Annotated
+
+import typer
+
+__all__ = ["RIG_FILES", "register"]
+
+#: Files written by ``--out``.
+RIG_FILES: tuple[str, ...] = ("rig.csv", "rig_variance.png")
+
+
+def register(app: typer.Typer) -> None:
+    """Add the ``rig`` command to ``app`` (the ``aeroride`` app)."""
+    from aeroride_cli import cli as c
+
+    @app.command()
+    @c._handle_errors
+    def rig(
+        car: c.CarArg = None,  # type: ignore[valid-type]
+        speed: Annotated[list[float] | None, typer.Option(
+            "--speed", metavar="KMH", show_default=False,
+            help="Speed [km/h]; repeat for several. Default: every grid speed from "
+                 "--speed-step to --max-speed.")] = None,
+        fmt: c.FormatOpt = c.OutputFormat.table,  # type: ignore[valid-type]
+        out: c.OutOpt = None,  # type: ignore[valid-type]
+        speed_step: c.SpeedStepOpt = 2.5,  # type: ignore[valid-type]
+        max_speed: c.MaxSpeedOpt = 235.0,  # type: ignore[valid-type]
+        band: c.BandOpt = (0.1, 60.0),  # type: ignore[valid-type]
+        road_class: c.RoadClassOpt = None,  # type: ignore[valid-type]
+    ) -> None:
+        """7-post-rig equivalent of the track at each trim (paper section 5).
+
+        Per speed: aero preload per axle (N), aero stiffness matrix (N/mm; ff, fr, rf,
+        rr = load on axle i per ride height j, positive when downforce rises with ride
+        height), aero damping matrix from the induced angle (N s/m; per axle: ff, rr),
+        the share of each a per-axle spring or damper cannot give, and the
+        pitch-moment variance over the road class on track (rear delayed by L/V), on
+        a rig with the posts in phase and the aero springs and dampers as on track, on
+        such a rig with one spring and damper per axle, and on a classic rig with the
+        aero loads held constant. Road class C unless --road-class; --band sets the
+        variance integral's band.
+        """
+        import numpy as np
+
+        from aeroride_cli.model.car import speed_grid
+        from aeroride_cli.model.road import road_class_gd0
+
+        settings = c._settings(speed_step, max_speed, band, road_class)
+        if speed:
+            speeds_kmh = sorted({c._finite_positive(s, "--speed", "km/h") for s in speed})
+        else:
+            grid = speed_grid(settings.speed_step, settings.max_speed)
+            speeds_kmh = [float(f"{x * c.KMH:.12g}") for x in grid if x > 0]
+        path, car_, found = c._load_car_checked(car)
+        outdir = c._prepare_out(out, [path], list(RIG_FILES))
+
+        from aeroride_cli.model.rig import rig_equivalence
+        from aeroride_cli.report import rig as report
+        from aeroride_cli.report import tables
+
+        cls = settings.road_class or "C"
+        gd0 = road_class_gd0(cls)
+        result = rig_equivalence(car_, np.array(speeds_kmh) / c.KMH, settings.band,
+                                 settings.refine)
+        df = report.rig_table(result, gd0)
+        found += c._status_warnings(df["speed_kmh"].to_numpy() / c.KMH,
+                                    df["status"].to_numpy())
+        if outdir is not None:
+            c._write_outputs(outdir, {
+                "rig.csv": tables.to_csv(df),
+                "rig_variance.png": lambda: report.rig_figure(result, gd0, cls, car_.name),
+            })
+        c._emit(fmt, df, lambda: report.rig_dict(df, car_.name, settings, cls,
+                                                 setup=str(path), speeds_kmh=speeds_kmh,
+                                                 warnings=found))
+        c._report_written(outdir)
