@@ -86,7 +86,9 @@ def rig_table(result: RigResult, gd0: float) -> pd.DataFrame:
         data[f"{name}_to_track"] = _ratio(var[:, k], track)
     for name in ("track", "rig_per_axle", "rig_constant_aero"):
         data[f"{name}_unstable"] = result.unstable[:, ARRANGEMENTS.index(name)]
-    finite = np.all(np.isfinite(var), axis=1) & trim_finite(result.trim)
+    # A speed without a usable trim is named by its trim failure; its empty variances
+    # are not a further failure.
+    finite = (np.all(np.isfinite(var), axis=1) | ~ok) & trim_finite(result.trim)
     data["status"] = speed_status(result.trim, finite=finite, unstable=result.unstable[:, 0])
     df = pd.DataFrame(data)
     return df[list(RIG_COLUMNS)].sort_values("speed_kmh", kind="stable").reset_index(drop=True)
@@ -121,8 +123,8 @@ def rig_variance_plot(result: RigResult, gd0: float, road_class: str,
         ax.plot(v, result.variance[order, k] * gd0, color=colour, ls=ls, lw=1.4,
                 marker=marker, ms=4, label=_LABELS[name])
     trim = result.trim
-    flags = plots.failure_flags(_take(trim, order), result.unstable[order, 0],
-                                finite=np.all(np.isfinite(result.variance[order]), axis=1))
+    finite = np.all(np.isfinite(result.variance[order]), axis=1) | ~trim.valid[order]
+    flags = plots.failure_flags(_take(trim, order), result.unstable[order, 0], finite=finite)
     shades = plots.shade_speeds(ax, v, flags)
     ax.set_yscale("log")
     ax.set_ylabel("pitch-moment variance [N$^2$ m$^2$]")
