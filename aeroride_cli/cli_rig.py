@@ -9,7 +9,7 @@ This module deliberately does not use ``from __future__ import annotations``: th
 command is defined inside :func:`register` and Typer reads its annotations.
 """
 
-from typing import Annotated
+from typing import Annotated, Any
 
 import typer
 
@@ -31,6 +31,11 @@ def register(app: typer.Typer) -> None:
             "--speed", metavar="KMH", show_default=False,
             help="Speed [km/h]; repeat for several. Default: every grid speed from "
                  "--speed-step to --max-speed.")] = None,
+        track: Annotated[str | None, typer.Option(
+            "--track", "-t", metavar="T", show_default=False,
+            help="Bundled track name or track YAML: the speeds become the grid speeds "
+                 "of its range plus the ends, and the index (PMI) of every arrangement "
+                 "is reported. Not with --speed.")] = None,
         fmt: c.FormatOpt = c.OutputFormat.table,  # type: ignore[valid-type]
         out: c.OutOpt = None,  # type: ignore[valid-type]
         speed_step: c.SpeedStepOpt = 2.5,  # type: ignore[valid-type]
@@ -52,35 +57,68 @@ def register(app: typer.Typer) -> None:
         """
         import numpy as np
 
+        from aeroride_cli.errors import InputError
         from aeroride_cli.model.car import speed_grid
         from aeroride_cli.model.road import road_class_gd0
 
         settings = c._settings(speed_step, max_speed, band, road_class)
-        if speed:
+        path, car_, found = c._load_car_checked(car)
+        inputs = [path]
+        track_ = None
+        if track is not None:
+            if speed:
+                raise InputError("give either --speed or --track (the track sets the "
+                                 "speeds)", key="--speed")
+            from aeroride_cli.analysis import analysis_speeds
+            from aeroride_cli.io import load_track, resolve_track
+
+            try:
+                track_path = resolve_track(track)
+            except InputError as exc:
+                raise InputError(str(exc), key="--track") from None
+            if not track_path.exists():
+                raise InputError(f"track file {str(track_path)!r} not found", key="--track")
+            track_ = load_track(track_path)
+            inputs.append(track_path)
+            grid = analysis_speeds(settings, (track_,), full_grid=False)
+            speeds_kmh = [float(f"{x * c.KMH:.12g}") for x in grid if x > 0]
+        elif speed:
             speeds_kmh = sorted({c._finite_positive(s, "--speed", "km/h") for s in speed})
         else:
             grid = speed_grid(settings.speed_step, settings.max_speed)
             speeds_kmh = [float(f"{x * c.KMH:.12g}") for x in grid if x > 0]
-        path, car_, found = c._load_car_checked(car)
-        outdir = c._prepare_out(out, [path], list(RIG_FILES))
+        outdir = c._prepare_out(out, inputs, list(RIG_FILES))
 
-        from aeroride_cli.model.rig import rig_equivalence
+        from aeroride_cli.model.rig import rig_equivalence, rig_index
         from aeroride_cli.report import rig as report
         from aeroride_cli.report import tables
 
-        cls = settings.road_class or "C"
+        cls = settings.road_class or (track_.road_class.upper() if track_ else "C")
         gd0 = road_class_gd0(cls)
         result = rig_equivalence(car_, np.array(speeds_kmh) / c.KMH, settings.band,
                                  settings.refine)
         df = report.rig_table(result, gd0)
         found += c._status_warnings(df["speed_kmh"].to_numpy() / c.KMH,
                                     df["status"].to_numpy())
+        index = None
+        if track_ is not None:
+            index = report.RigIndex(track_.name, track_.speed_min, track_.speed_max,
+                                    rig_index(result, gd0, settings.speed_step,
+                                              track_.speed_min, track_.speed_max))
         if outdir is not None:
             c._write_outputs(outdir, {
                 "rig.csv": tables.to_csv(df),
-                "rig_variance.png": lambda: report.rig_figure(result, gd0, cls, car_.name),
+                "rig_variance.png": lambda: report.rig_figure(result, gd0, cls, car_.name,
+                                                              index),
             })
-        c._emit(fmt, df, lambda: report.rig_dict(df, car_.name, settings, cls,
-                                                 setup=str(path), speeds_kmh=speeds_kmh,
-                                                 warnings=found))
+
+        def doc() -> dict[str, Any]:
+            return report.rig_dict(df, car_.name, settings, cls, setup=str(path),
+                                   speeds_kmh=speeds_kmh, warnings=found, index=index)
+
+        if fmt is c.OutputFormat.table and index is not None:
+            typer.echo(tables.to_text(df), nl=False)
+            typer.echo(report.rig_index_text(index), nl=False)
+        else:
+            c._emit(fmt, df, doc)
         c._report_written(outdir)

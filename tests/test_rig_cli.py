@@ -124,3 +124,35 @@ def test_rig_failed_trim_is_flagged_not_an_error(runner: CliRunner) -> None:
     assert bad["stiffness_n_per_mm"] == {"ff": None, "fr": None, "rf": None, "rr": None}
     assert good["status"] == "ok" and good["track_pitch_moment_var"] > 0
     assert doc["warnings"] == ["floor contact at 400 km/h"]
+
+
+def test_rig_track_index_is_the_pmi_of_the_track(runner: CliRunner) -> None:
+    """With --track the speeds are the index's (grid speeds in range plus the ends) and
+    the track arrangement's index equals ``aeroride pmi`` on that track (1e-9)."""
+    result = run(runner, "rig", "--track", "circuit1", "--format", "json")
+    assert result.exit_code == 0, result.output
+    doc = strict_json(result.stdout)
+    pmi = strict_json(run(runner, "pmi", "--track", "circuit1", "--format", "json",
+                          "--jobs", "1").stdout)
+    assert doc["track"] == pmi["track"]
+    assert doc["speed_range_kmh"] == [56.0, 216.0]
+    assert doc["road_class"] == pmi["road_class"]
+    assert doc["pmi"]["track"] == pytest.approx(pmi["pmi"], rel=1e-9)
+    speeds = [r["speed_kmh"] for r in doc["rows"]]
+    assert speeds[0] == 56.0 and speeds[-1] == 216.0 and 57.5 in speeds
+    assert set(doc["pmi"]) == {"track", "rig", "rig_per_axle", "rig_constant_aero"}
+    for name, ratio in doc["pmi_to_track"].items():
+        assert ratio == pytest.approx(doc["pmi"][name] / doc["pmi"]["track"], rel=1e-12)
+    table = run(runner, "rig", "--track", "circuit1")
+    assert table.exit_code == 0, table.output
+    assert "pitch moment index over circuit 1 (56-216 km/h)" in table.stdout
+
+
+@pytest.mark.parametrize(("args", "option"), [
+    (["rig", "--track", "circuit1", "--speed", "100"], "--speed"),
+    (["rig", "--track", "nowhere"], "--track"),
+])
+def test_rig_track_bad_options_exit_2(runner: CliRunner, args: list[str], option: str) -> None:
+    result = run(runner, *args)
+    assert result.exit_code == 2, result.output
+    assert option in result.output

@@ -263,5 +263,38 @@ def rig_equivalence(car: Car, speed: FloatArray, band: tuple[float, float] = (0.
     return RigResult(v, springs, var, unstable, trim)
 
 
+def rig_index(result: RigResult, gd0: float, step: float, v_min: float, v_max: float
+              ) -> dict[str, float]:
+    """The pitch moment index of every arrangement over a speed range.
+
+    The trapezoid of the variance density over the grid speeds (step ``step``) inside
+    ``[v_min, v_max]`` plus the range ends, as the track index
+    (:func:`aeroride_cli.model.index.speed_index`); speeds without a usable trim are
+    left out.
+
+    Parameters
+    ----------
+    result : RigResult
+        With increasing speeds that include the range's grid speeds and ends.
+    gd0 : float
+        ISO 8608 ``G_d(n0)``. [m^3]
+    step : float
+        Grid step. [m/s]
+    v_min, v_max : float
+        Speed range. [m/s]
+
+    Returns
+    -------
+    dict
+        ``{arrangement: index}`` for :data:`ARRANGEMENTS`. [N^2 m^2 m/s]
+    """
+    from aeroride_cli.model.index import speed_index
+
+    valid = result.trim.valid
+    return {name: speed_index(result.speed, result.variance[:, k] * gd0, valid, step,
+                              v_min, v_max)[0]
+            for k, name in enumerate(ARRANGEMENTS)}
+
+
 __all__ = ["ARRANGEMENTS", "AeroSprings", "RigResult", "aero_springs", "coupling_fraction",
-           "rig_equivalence", "rig_model"]
+           "rig_equivalence", "rig_index", "rig_model"]

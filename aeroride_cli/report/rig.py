@@ -6,13 +6,15 @@ inside the functions that need them.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
+from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from aeroride_cli.model.rig import ARRANGEMENTS, RigResult
-from aeroride_cli.report.tables import KMH, speed_status, table_dict, trim_finite
+from aeroride_cli.report.tables import KMH, kmh, speed_status, table_dict, trim_finite
 
 if TYPE_CHECKING:
     import pandas as pd
@@ -21,7 +23,8 @@ if TYPE_CHECKING:
 
     from aeroride_cli.model.car import Settings
 
-__all__ = ["RIG_COLUMNS", "rig_dict", "rig_figure", "rig_table", "rig_variance_plot"]
+__all__ = ["RIG_COLUMNS", "RigIndex", "rig_coupling_plot", "rig_dict", "rig_figure",
+           "rig_index_text", "rig_table", "rig_variance_plot"]
 
 #: Matrix entries: (key, load axle, ride-height or velocity axle).
 _ENTRIES = (("ff", 0, 0), ("fr", 0, 1), ("rf", 1, 0), ("rr", 1, 1))
@@ -53,6 +56,43 @@ _STYLES = {"track": ("k", "-"), "rig": ("#1f77b4", "-"), "rig_per_axle": ("#1f77
 def _ratio(x: np.ndarray, y: np.ndarray) -> np.ndarray:
     with np.errstate(divide="ignore", invalid="ignore"):
         return np.where((y > 0) & np.isfinite(x), x / np.where(y > 0, y, 1.0), np.nan)
+
+
+@dataclass(frozen=True)
+class RigIndex:
+    """The index of every arrangement over a track's speed range.
+
+    Attributes
+    ----------
+    track : str
+    speed_min, speed_max : float
+        [m/s]
+    pmi : dict
+        ``{arrangement: index}``. [N^2 m^2 m/s]
+    """
+
+    track: str
+    speed_min: float
+    speed_max: float
+    pmi: dict[str, float]
+
+    def ratios(self) -> dict[str, float]:
+        """Each rig arrangement's index divided by the track's (NaN if undefined)."""
+        t = self.pmi["track"]
+        ok = math.isfinite(t) and t > 0
+        return {k: (v / t if ok else float("nan")) for k, v in self.pmi.items()
+                if k != "track"}
+
+
+def rig_index_text(index: RigIndex) -> str:
+    """Lines under the table: the index of each arrangement and its ratio to the track."""
+    lo, hi = index.speed_min * KMH, index.speed_max * KMH
+    lines = [f"pitch moment index over {index.track} ({lo:g}-{hi:g} km/h) [N^2 m^2 m/s]:"]
+    ratios = index.ratios()
+    for name in ARRANGEMENTS:
+        extra = "" if name == "track" else f"  ({ratios[name]:.4g} x track)"
+        lines.append(f"  {name:<18} {index.pmi[name]:.6g}{extra}")
+    return "\n".join(lines) + "\n"
 
 
 def rig_table(result: RigResult, gd0: float) -> pd.DataFrame:
@@ -95,13 +135,20 @@ def rig_table(result: RigResult, gd0: float) -> pd.DataFrame:
 
 
 def rig_dict(df: pd.DataFrame, car: str, settings: Settings, road_class: str, *,
-             setup: str, speeds_kmh: Sequence[float], warnings: Sequence[str] = ()
-             ) -> dict[str, Any]:
+             setup: str, speeds_kmh: Sequence[float], warnings: Sequence[str] = (),
+             index: RigIndex | None = None) -> dict[str, Any]:
     """JSON document: the inputs, ``rows`` keyed by :data:`RIG_COLUMNS`, and in each row
     the same numbers grouped: ``preload_n`` ``{front, rear}``, ``stiffness_n_per_mm``
-    and ``damping_n_s_per_m`` ``{ff, fr, rf, rr}``."""
+    and ``damping_n_s_per_m`` ``{ff, fr, rf, rr}``. With ``index`` (``--track``):
+    ``track``, ``speed_range_kmh``, ``pmi`` ``{track, rig, rig_per_axle,
+    rig_constant_aero}`` and ``pmi_to_track`` (the rigs' ratios)."""
+    extra: dict[str, Any] = {}
+    if index is not None:
+        extra = {"track": index.track,
+                 "speed_range_kmh": [kmh(index.speed_min), kmh(index.speed_max)],
+                 "pmi": dict(index.pmi), "pmi_to_track": index.ratios()}
     doc = table_dict(df, car, settings, setup=setup, road_class=road_class,
-                     speeds_kmh=list(speeds_kmh), warnings=warnings)
+                     speeds_kmh=list(speeds_kmh), warnings=warnings, **extra)
     for row in doc["rows"]:
         row["preload_n"] = {"front": row["preload_front_n"], "rear": row["preload_rear_n"]}
         row["stiffness_n_per_mm"] = {k: row[f"stiffness_{k}_n_per_mm"] for k, _, _ in _ENTRIES}
@@ -110,8 +157,9 @@ def rig_dict(df: pd.DataFrame, car: str, settings: Settings, road_class: str, *,
 
 
 def rig_variance_plot(result: RigResult, gd0: float, road_class: str,
-                      ax: Axes | None = None) -> Axes:
-    """Pitch-moment variance density vs speed: track, rig, per-axle rig, classic rig."""
+                      ax: Axes | None = None, index: RigIndex | None = None) -> Axes:
+    """Pitch-moment variance density vs speed: track, rig, per-axle rig, classic rig
+    (with ``index``, its track's speed range marked and the indices in the legend)."""
     from aeroride_cli.report import plots
 
     ax = plots._axes(ax)
@@ -126,6 +174,17 @@ def rig_variance_plot(result: RigResult, gd0: float, road_class: str,
     finite = np.all(np.isfinite(result.variance[order]), axis=1) | ~trim.valid[order]
     flags = plots.failure_flags(_take(trim, order), result.unstable[order, 0], finite=finite)
     shades = plots.shade_speeds(ax, v, flags)
+    if index is not None:
+        from matplotlib.patches import Patch
+
+        lo, hi = index.speed_min * KMH, index.speed_max * KMH
+        for x in (lo, hi):
+            ax.axvline(x, color="0.3", lw=0.9, ls=":")
+        r = index.ratios()
+        text = ", ".join(f"{k.replace('_', ' ')} {r[k]:.3g}" for k in ARRANGEMENTS[1:])
+        shades = [*shades, Patch(facecolor="none", edgecolor="0.3", ls=":",
+                                 label=f"{index.track} {lo:g}-{hi:g} km/h; "
+                                       f"PMI / track: {text}")]
     ax.set_yscale("log")
     ax.set_ylabel("pitch-moment variance [N$^2$ m$^2$]")
     ax.set_xlabel("speed [km/h]")
@@ -166,12 +225,13 @@ def rig_coupling_plot(result: RigResult, ax: Axes | None = None) -> Axes:
     return ax
 
 
-def rig_figure(result: RigResult, gd0: float, road_class: str, car: str = "") -> Figure:
+def rig_figure(result: RigResult, gd0: float, road_class: str, car: str = "",
+               index: RigIndex | None = None) -> Figure:
     """The variance densities against speed over the aero stiffness and coupling."""
     from aeroride_cli.report import plots
 
     fig, axes = plots._stack(2, f"7-post-rig equivalent - {car}".rstrip(" -"), height=3.4)
-    rig_variance_plot(result, gd0, road_class, axes[0])
+    rig_variance_plot(result, gd0, road_class, axes[0], index)
     rig_coupling_plot(result, axes[1])
     axes[0].set_xlabel("")
     return fig
