@@ -13,7 +13,7 @@ spring_rate                N/mm at spring      N/m per corner at the spring (x 1
 damping                    N s/m per corner    N s/m per axle (x 2)
 bump_stop.gap              mm at spring        m per corner at the spring (/ 1e3)
 bump_stop.coefficients     N/mm^k, k = 1..4    N/m^k per corner (x 1e3, 1e6, 1e9, 1e12)
-aero cz / cm / ab          per mm, mm^2        per m, m^2 (:meth:`Poly2.from_mm`)
+aero cz / cm / ab          per mm, mm^2, mm^3  per m, m^2, m^3 (:meth:`Poly2.from_mm`)
 speed_range                km/h                m/s (/ 3.6)
 =========================  ==================  ==========================================
 
@@ -221,7 +221,8 @@ def _axle(m: AxleModel) -> Axle:
 
 
 def _poly(m: Poly2Model) -> Poly2:
-    return Poly2.from_mm(c0=m.c0, hf=m.hf, hr=m.hr, hf2=m.hf2, hr2=m.hr2, hfhr=m.hfhr)
+    return Poly2.from_mm(c0=m.c0, hf=m.hf, hr=m.hr, hf2=m.hf2, hr2=m.hr2, hfhr=m.hfhr,
+                         hf3=m.hf3, hr3=m.hr3, hf2hr=m.hf2hr, hfhr2=m.hfhr2)
 
 
 def car_from_dict(data: dict[str, Any], source: str) -> Car:

@@ -135,7 +135,8 @@ class _Model(BaseModel):
 
 
 class Poly2Model(_Model):
-    """Quadratic ride-height map, coefficients for ride heights in mm; missing terms 0."""
+    """Quadratic or cubic ride-height map, coefficients for ride heights in mm; missing
+    terms 0."""
 
     c0: Number = 0.0
     hf: Number = 0.0
@@ -143,6 +144,10 @@ class Poly2Model(_Model):
     hf2: Number = 0.0
     hr2: Number = 0.0
     hfhr: Number = 0.0
+    hf3: Number = 0.0
+    hr3: Number = 0.0
+    hf2hr: Number = 0.0
+    hfhr2: Number = 0.0
 
 
 class RideHeightsModel(_Model):

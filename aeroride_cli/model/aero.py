@@ -14,7 +14,7 @@ from functools import lru_cache
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from aeroride_cli.model.car import AeroMap
+from aeroride_cli.model.car import AeroMap, Poly2
 
 FloatArray = NDArray[np.float64]
 
@@ -57,9 +57,10 @@ def coefficients(aero: AeroMap, hf: ArrayLike, hr: ArrayLike) -> AeroCoefficient
     With an ``ab`` map, ``C_m = (AB - 1) C_z``; with a ``cm`` map,
     ``AB = 1 + C_m / C_z`` (undefined, NaN, where ``C_z = 0``).
     Both maps and their derivatives come from one product of the monomials
-    ``[1, h_f, h_r, h_f^2, h_r^2, h_f h_r]`` with :func:`coefficient_matrix`.
+    ``[1, h_f, h_r, h_f^2, h_r^2, h_f h_r]`` (and, for a cubic map,
+    ``h_f^3, h_r^3, h_f^2 h_r, h_f h_r^2``) with :func:`coefficient_matrix`.
     """
-    out = monomials(hf, hr) @ coefficient_matrix(aero)
+    out = monomials(hf, hr, cubic=is_cubic(aero)) @ coefficient_matrix(aero)
     cz, cz_f, cz_r = out[..., 0], out[..., 2], out[..., 4]
     if aero.cm is not None:
         cm, cm_f, cm_r = out[..., 1], out[..., 3], out[..., 5]
@@ -75,31 +76,49 @@ def coefficients(aero: AeroMap, hf: ArrayLike, hr: ArrayLike) -> AeroCoefficient
     return AeroCoefficients(cz, cz_f, cz_r, cm, cm_f, cm_r, ab, ab_f, ab_r)
 
 
-def monomials(hf: ArrayLike, hr: ArrayLike) -> FloatArray:
-    """``[1, h_f, h_r, h_f^2, h_r^2, h_f h_r]`` on a last axis of length 6."""
+def is_cubic(aero: AeroMap) -> bool:
+    """True when either map of ``aero`` has a non-zero cubic term."""
+    second = aero.cm if aero.cm is not None else aero.ab
+    return aero.cz.cubic or (second is not None and second.cubic)
+
+
+def monomials(hf: ArrayLike, hr: ArrayLike, cubic: bool = False) -> FloatArray:
+    """``[1, h_f, h_r, h_f^2, h_r^2, h_f h_r]`` on a last axis of length 6; with
+    ``cubic`` followed by ``[h_f^3, h_r^3, h_f^2 h_r, h_f h_r^2]`` (length 10)."""
     hf, hr = np.broadcast_arrays(np.asarray(hf, dtype=float), np.asarray(hr, dtype=float))
-    basis = np.empty(hf.shape + (6,))
+    basis = np.empty(hf.shape + ((10,) if cubic else (6,)))
     basis[..., 0] = 1.0
     basis[..., 1] = hf
     basis[..., 2] = hr
     np.multiply(hf, hf, out=basis[..., 3])
     np.multiply(hr, hr, out=basis[..., 4])
     np.multiply(hf, hr, out=basis[..., 5])
+    if cubic:
+        np.multiply(basis[..., 3], hf, out=basis[..., 6])
+        np.multiply(basis[..., 4], hr, out=basis[..., 7])
+        np.multiply(basis[..., 3], hr, out=basis[..., 8])
+        np.multiply(basis[..., 4], hf, out=basis[..., 9])
     return basis
+
+
+def _columns(p: Poly2) -> tuple[tuple[float, ...], tuple[float, ...], tuple[float, ...]]:
+    """Coefficients on the 10 monomials of ``C``, ``dC/dh_f`` and ``dC/dh_r``."""
+    value = p.terms()
+    d_hf = (p.hf, 2 * p.hf2, p.hfhr, 3 * p.hf3, p.hfhr2, 2 * p.hf2hr, 0.0, 0.0, 0.0, 0.0)
+    d_hr = (p.hr, p.hfhr, 2 * p.hr2, p.hf2hr, 3 * p.hr3, 2 * p.hfhr2, 0.0, 0.0, 0.0, 0.0)
+    return value, d_hf, d_hr
 
 
 @lru_cache(maxsize=256)
 def coefficient_matrix(aero: AeroMap) -> FloatArray:
-    """(6, 6) matrix: monomials ``[1, hf, hr, hf^2, hr^2, hf hr]`` times it give
-    ``[C_z, M, dC_z/dh_f, dM/dh_f, dC_z/dh_r, dM/dh_r]`` with ``M`` the second map
-    (``cm`` or ``ab``)."""
+    """(6, 6) matrix, or (10, 6) for a cubic map (:func:`is_cubic`): the monomials of
+    :func:`monomials` times it give ``[C_z, M, dC_z/dh_f, dM/dh_f, dC_z/dh_r, dM/dh_r]``
+    with ``M`` the second map (``cm`` or ``ab``)."""
     second = aero.cm if aero.cm is not None else aero.ab
     assert second is not None
-    maps = (aero.cz, second)
-    cols = ([(p.c0, p.hf, p.hr, p.hf2, p.hr2, p.hfhr) for p in maps]          # C
-            + [(p.hf, 2 * p.hf2, p.hfhr, 0.0, 0.0, 0.0) for p in maps]        # dC/dh_f
-            + [(p.hr, p.hfhr, 2 * p.hr2, 0.0, 0.0, 0.0) for p in maps])       # dC/dh_r
-    out = np.array(cols).T
+    n = 10 if is_cubic(aero) else 6
+    (cz, cz_f, cz_r), (m, m_f, m_r) = _columns(aero.cz), _columns(second)
+    out = np.array([cz, m, cz_f, m_f, cz_r, m_r])[:, :n].copy().T
     out.setflags(write=False)
     return out
 

@@ -14,11 +14,21 @@ import numpy as np
 RideHeightReference = Literal["road", "inertial"]
 
 
+#: Names of the polynomial terms of a ride-height map, in monomial order: the six of the
+#: paper's quadratic (eq. 9) and the four cubic ones.
+QUADRATIC_TERMS: tuple[str, ...] = ("c0", "hf", "hr", "hf2", "hr2", "hfhr")
+CUBIC_TERMS: tuple[str, ...] = ("hf3", "hr3", "hf2hr", "hfhr2")
+
+
 @dataclass(frozen=True)
 class Poly2:
-    """Quadratic map in the ride heights (paper eq. 9), lengths in metres.
+    """Quadratic (paper eq. 9) or cubic map in the ride heights, lengths in metres.
 
-    ``C = c0 + hf*h_f + hr*h_r + hf2*h_f**2 + hr2*h_r**2 + hfhr*h_f*h_r``
+    ``C = c0 + hf*h_f + hr*h_r + hf2*h_f**2 + hr2*h_r**2 + hfhr*h_f*h_r
+    + hf3*h_f**3 + hr3*h_r**3 + hf2hr*h_f**2*h_r + hfhr2*h_f*h_r**2``
+
+    The cubic terms default to zero: a map without them is the paper's quadratic and
+    is evaluated exactly as one.
 
     Parameters
     ----------
@@ -28,6 +38,8 @@ class Poly2:
         Linear terms. [1/m]
     hf2, hr2, hfhr : float
         Quadratic terms. [1/m^2]
+    hf3, hr3, hf2hr, hfhr2 : float
+        Cubic terms. [1/m^3]
     """
 
     c0: float = 0.0
@@ -36,22 +48,43 @@ class Poly2:
     hf2: float = 0.0
     hr2: float = 0.0
     hfhr: float = 0.0
+    hf3: float = 0.0
+    hr3: float = 0.0
+    hf2hr: float = 0.0
+    hfhr2: float = 0.0
+
+    @property
+    def cubic(self) -> bool:
+        """True when any cubic term is non-zero."""
+        return bool(self.hf3 or self.hr3 or self.hf2hr or self.hfhr2)
+
+    def terms(self) -> tuple[float, ...]:
+        """The ten coefficients in monomial order (:data:`QUADRATIC_TERMS` then
+        :data:`CUBIC_TERMS`). [1/m^k]"""
+        return (self.c0, self.hf, self.hr, self.hf2, self.hr2, self.hfhr,
+                self.hf3, self.hr3, self.hf2hr, self.hfhr2)
 
     @classmethod
     def from_mm(cls, c0: float = 0.0, hf: float = 0.0, hr: float = 0.0, hf2: float = 0.0,
-                hr2: float = 0.0, hfhr: float = 0.0) -> Poly2:
+                hr2: float = 0.0, hfhr: float = 0.0, hf3: float = 0.0, hr3: float = 0.0,
+                hf2hr: float = 0.0, hfhr2: float = 0.0) -> Poly2:
         """Build from coefficients for ride heights in mm (the setup-file form)."""
-        return cls(c0, hf * 1e3, hr * 1e3, hf2 * 1e6, hr2 * 1e6, hfhr * 1e6)
+        return cls(c0, hf * 1e3, hr * 1e3, hf2 * 1e6, hr2 * 1e6, hfhr * 1e6,
+                   hf3 * 1e9, hr3 * 1e9, hf2hr * 1e9, hfhr2 * 1e9)
 
     def to_mm(self) -> dict[str, float]:
-        """Coefficients for ride heights in mm (the setup-file form)."""
-        return {"c0": self.c0, "hf": self.hf * 1e-3, "hr": self.hr * 1e-3,
-                "hf2": self.hf2 * 1e-6, "hr2": self.hr2 * 1e-6, "hfhr": self.hfhr * 1e-6}
+        """Coefficients for ride heights in mm (the setup-file form); the cubic terms
+        only when the map has any."""
+        out = {"c0": self.c0, "hf": self.hf * 1e-3, "hr": self.hr * 1e-3,
+               "hf2": self.hf2 * 1e-6, "hr2": self.hr2 * 1e-6, "hfhr": self.hfhr * 1e-6}
+        if self.cubic:
+            out.update({"hf3": self.hf3 * 1e-9, "hr3": self.hr3 * 1e-9,
+                        "hf2hr": self.hf2hr * 1e-9, "hfhr2": self.hfhr2 * 1e-9})
+        return out
 
     def scaled(self, factor: float) -> Poly2:
         """Every coefficient multiplied by ``factor``."""
-        return Poly2(*(factor * v for v in (self.c0, self.hf, self.hr, self.hf2, self.hr2,
-                                             self.hfhr)))
+        return Poly2(*(factor * v for v in self.terms()))
 
 
 @dataclass(frozen=True)

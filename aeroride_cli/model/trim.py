@@ -93,8 +93,9 @@ class _Axles:
     mr: FloatArray
     kt: FloatArray
     h0: FloatArray
-    #: (6, 6): monomials ``[1, hf, hr, hf^2, hr^2, hf hr]`` times it give the axle load
-    #: coefficients ``[L_f, L_r, dL_f/dh_f, dL_r/dh_f, dL_f/dh_r, dL_r/dh_r]`` with
+    #: (6, 6), or (10, 6) for a cubic map: the monomials of :func:`aero.monomials`
+    #: times it give the axle load coefficients
+    #: ``[L_f, L_r, dL_f/dh_f, dL_r/dh_f, dL_f/dh_r, dL_r/dh_r]`` with
     #: ``L_f = C_z + C_m``, ``L_r = -C_m``; None for an ``ab`` map (not linear in it).
     load_matrix: FloatArray | None
 
@@ -129,7 +130,8 @@ class _Axles:
         """Axle load coefficients and their ride-height derivatives (n, 6), see
         :attr:`load_matrix`."""
         if self.load_matrix is not None:
-            return _aero.monomials(h[:, 0], h[:, 1]) @ self.load_matrix
+            cubic = self.load_matrix.shape[0] == 10
+            return _aero.monomials(h[:, 0], h[:, 1], cubic) @ self.load_matrix
         c = _aero.coefficients(car.aero, h[:, 0], h[:, 1])
         return np.stack([c.cz + c.cm, -c.cm, c.cz_hf + c.cm_hf, -c.cm_hf,
                          c.cz_hr + c.cm_hr, -c.cm_hr], axis=1)
