@@ -601,3 +601,7 @@ cli_sweep.register(app)
 from aeroride_cli import cli_paper  # noqa: E402
 
 cli_paper.register(app)
+
+from aeroride_cli import cli_fit  # noqa: E402
+
+cli_fit.register(app)
