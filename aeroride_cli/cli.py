@@ -229,7 +229,24 @@ def _load_car_checked(arg: str | None, option: str = "CAR", label: str = ""
     found = [f"{label}{path}: {w}" for w in check_car(car)]
     for w in found:
         _warn(w)
+    if car.aero.fit is not None or car.front.bump_fit is not None or car.rear.bump_fit is not None:
+        from aeroride_cli.fit import measured_fit_notes
+
+        for note in measured_fit_notes(car):
+            _info(f"{label}{path}: {note}")
     return path, car, found
+
+
+def _measured(car: Car, speed: Any, hf: Any, hr: Any, found: list[str]) -> dict[str, Any]:
+    """Warn about trims outside a measured aero map's range (added to ``found``); the
+    ``measured_data`` JSON entry of the fits behind ``car`` (empty when none)."""
+    from aeroride_cli.fit import map_range_warnings, measured_fit_doc
+
+    for w in map_range_warnings(car, speed, hf, hr):
+        found.append(w)
+        _warn(w)
+    doc = measured_fit_doc(car)
+    return {"measured_data": doc} if doc else {}
 
 
 def _prepare_out(out: Path | None, inputs: Iterable[Path], names: Iterable[str]
@@ -331,6 +348,8 @@ def trim(
     result = analysis.trim_sweep(car_, settings)
     df = tables.trim_table(result, corners=car_.front.corners)
     found += _status_warnings(result.speed, df["status"].to_numpy())
+    measured = _measured(car_, result.speed, result.ride_height_front, result.ride_height_rear,
+                         found)
     if outdir is not None:
         from aeroride_cli.report import plots
 
@@ -339,8 +358,8 @@ def trim(
             "trim_ride_heights.png": lambda: plots.trim_ride_heights_figure(result, car_.name),
             "trim_aero.png": lambda: plots.trim_aero_figure(result, car_.name),
         })
-    _emit(fmt, df, lambda: tables.table_dict(df, car_.name, settings, setup=str(path),
-                                             warnings=found))
+    _emit(fmt, df, lambda: {**tables.table_dict(df, car_.name, settings, setup=str(path),
+                                                warnings=found), **measured})
     _report_written(outdir)
 
 
@@ -546,8 +565,12 @@ def pmi(
             found.append("pmi_normalised is null: the baseline PMI is zero")
             _warn(found[-1])
 
+    in_range = (vd.speed >= track_.speed_min - 1e-9) & (vd.speed <= track_.speed_max + 1e-9)
+    measured = _measured(car_, vd.speed[in_range], vd.trim.ride_height_front[in_range],
+                         vd.trim.ride_height_rear[in_range], found)
     doc = tables.pmi_dict(result, settings, setup=str(path), track_file=str(track_path),
                           baseline=base.name if base is not None else None, warnings=found)
+    doc.update(measured)
     for w in doc["warnings"][len(found):]:
         _warn(w)
     if outdir is not None:

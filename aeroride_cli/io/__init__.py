@@ -24,6 +24,7 @@ key path.
 from __future__ import annotations
 
 import re
+from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
@@ -31,6 +32,7 @@ from pydantic import BaseModel, ValidationError
 
 import aeroride_cli
 from aeroride_cli.errors import InputError
+from aeroride_cli.io.maps import resolve_measured
 from aeroride_cli.io.schema import (
     AxleModel,
     Poly2Model,
@@ -231,10 +233,11 @@ def car_from_dict(data: dict[str, Any], source: str) -> Car:
     Parameters
     ----------
     data : dict
-        The setup mapping in file units (interface-spec).
+        The setup mapping in file units. ``aero.map`` (a CSV table) and
+        ``<axle>.bump_stop.curve`` are fitted here (:mod:`aeroride_cli.io.maps`).
     source : str
-        Where it came from (a path), for messages; its stem names a car without
-        ``name``.
+        Where it came from (a path), for messages and as the directory that table
+        paths are relative to; its stem names a car without ``name``.
 
     Returns
     -------
@@ -249,7 +252,8 @@ def car_from_dict(data: dict[str, Any], source: str) -> Car:
     """
     if not isinstance(data, dict):
         raise InputError("the top level must be a mapping of keys", source=source)
-    m: SetupModel = _validate(SetupModel, data, source)
+    measured = resolve_measured(data, source)
+    m: SetupModel = _validate(SetupModel, measured.data, source)
     aero = AeroMap(
         reference_area=m.aero.reference_area,
         cz=_poly(m.aero.cz),
@@ -257,7 +261,13 @@ def car_from_dict(data: dict[str, Any], source: str) -> Car:
         ab=_poly(m.aero.ab) if m.aero.ab is not None else None,
         air_density=m.aero.air_density,
         ride_height_reference=m.aero.ride_height_reference,
+        fit=measured.aero,
     )
+    front, rear = _axle(m.front), _axle(m.rear)
+    if "front" in measured.bump_stops:
+        front = replace(front, bump_fit=measured.bump_stops["front"])
+    if "rear" in measured.bump_stops:
+        rear = replace(rear, bump_fit=measured.bump_stops["rear"])
     return Car(
         sprung_mass=m.sprung_mass,
         pitch_inertia=m.pitch_inertia,
@@ -265,8 +275,8 @@ def car_from_dict(data: dict[str, Any], source: str) -> Car:
         cg_to_front_axle=m.cg_to_front_axle / _MM,
         ride_height_front=m.static_ride_height.front / _MM,
         ride_height_rear=m.static_ride_height.rear / _MM,
-        front=_axle(m.front),
-        rear=_axle(m.rear),
+        front=front,
+        rear=rear,
         aero=aero,
         name=m.name if m.name is not None else _stem(source),
     )

@@ -88,6 +88,41 @@ class Poly2:
 
 
 @dataclass(frozen=True)
+class MeasuredFit:
+    """How a map or curve was fitted to measured data: reported beside results, never
+    used by the physics (and not part of a car's equality or hash).
+
+    Parameters
+    ----------
+    source : str
+        The measured table.
+    points : int
+    error : tuple of (name, max_pct, rms_pct)
+        Fit error per fitted quantity. [%]
+    ranges : tuple of (name, lo, hi)
+        Measured range per input (``front``/``rear`` ride height, ``compression``). [m]
+    degree : int
+        Polynomial degree (aero maps); 0 when not applicable.
+    form : str
+        ``cm`` or ``ab`` (aero maps); empty when not applicable.
+    """
+
+    source: str
+    points: int
+    error: tuple[tuple[str, float, float], ...]
+    ranges: tuple[tuple[str, float, float], ...]
+    degree: int = 0
+    form: str = ""
+
+    def range_of(self, name: str) -> tuple[float, float] | None:
+        """The measured ``(lo, hi)`` of an input, or None. [m]"""
+        for n, lo, hi in self.ranges:
+            if n == name:
+                return lo, hi
+        return None
+
+
+@dataclass(frozen=True)
 class AeroMap:
     """Aerodynamic maps and constants.
 
@@ -108,6 +143,8 @@ class AeroMap:
     ride_height_reference : {'road', 'inertial'}
         Ride height measured from the road under the axle, or from the inertial
         (static road) reference as in paper eq. 30.
+    fit : MeasuredFit or None
+        The measured table the maps were fitted to, if any (for reports only).
     """
 
     reference_area: float
@@ -116,6 +153,7 @@ class AeroMap:
     ab: Poly2 | None = None
     air_density: float = 1.225
     ride_height_reference: RideHeightReference = "road"
+    fit: MeasuredFit | None = field(default=None, compare=False, repr=False)
 
     def __post_init__(self) -> None:
         if (self.cm is None) == (self.ab is None):
@@ -144,6 +182,9 @@ class Axle:
         a1..a4 of one corner at the spring. [N/m, N/m^2, N/m^3, N/m^4]
     corners : int
         Corners per axle (2 for a car; 1 reproduces a quarter car per axle).
+    bump_fit : MeasuredFit or None
+        The measured curve the bump-stop coefficients were fitted to, if any (for
+        reports only).
     """
 
     unsprung_mass: float
@@ -154,6 +195,7 @@ class Axle:
     bump_gap: float = 0.0
     bump_coefficients: tuple[float, float, float, float] = (0.0, 0.0, 0.0, 0.0)
     corners: int = 2
+    bump_fit: MeasuredFit | None = field(default=None, compare=False, repr=False)
 
 
 @dataclass(frozen=True)

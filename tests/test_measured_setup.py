@@ -1,0 +1,165 @@
+"""Setup files that name measured tables: ``aero.map`` and ``bump_stop.curve``.
+
+References: the same car given by the printed coefficients of ``aeroride fit`` (its
+PMI must be the same number), the trim table (for the speed where the trim leaves the
+map's range), and wall-clock limits of the issue.
+"""
+
+from __future__ import annotations
+
+import copy
+import shutil
+import time
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pytest
+import yaml
+from typer.testing import CliRunner
+
+from aeroride_cli import sweep
+from aeroride_cli.cli import app
+from aeroride_cli.errors import InputError
+from aeroride_cli.io import bundled_setups_dir, load_setup, resolve_setup, setup_to_dict
+from aeroride_cli.io.yamlsafe import read_yaml
+from tests.outputs import strict_json
+
+runner = CliRunner()
+FAST = ["--speed-step", "10"]
+MEASURED = bundled_setups_dir() / "f3-measured.yaml"
+MAP = bundled_setups_dir() / "measured" / "f3-aero-map.csv"
+CURVE = bundled_setups_dir() / "measured" / "f3-rear-bump-stop.csv"
+
+
+def test_bundled_examples_say_the_data_are_synthetic() -> None:
+    for p in (MEASURED, MAP, CURVE):
+        assert "SYNTHETIC" in p.read_text(encoding="utf-8").upper()
+    car = load_setup(resolve_setup("f3-measured"))
+    assert car.aero.fit is not None and car.aero.fit.degree == 3 and car.aero.cz.cubic
+    assert car.rear.bump_fit is not None and car.front.bump_fit is None
+
+
+def _run(*args: str) -> dict[str, Any]:
+    res = runner.invoke(app, list(args))
+    assert res.exit_code == 0, res.output
+    return strict_json(res.stdout)  # type: ignore[no-any-return]
+
+
+def test_pmi_of_a_table_car_equals_pmi_of_the_printed_coefficients(tmp_path: Path) -> None:
+    """aeroride pmi on the car with aero.map + bump_stop.curve equals aeroride pmi on the
+    car whose aero and bump_stop blocks are the --format yaml output of aeroride fit
+    (exactly: the printed floats read back bit for bit)."""
+    aero_block = runner.invoke(app, ["fit", "aero", str(MAP), "--degree", "3", "-f", "yaml"])
+    bump_block = runner.invoke(app, ["fit", "bump-stop", str(CURVE), "-f", "yaml", "--gap", "6"])
+    assert aero_block.exit_code == 0 and bump_block.exit_code == 0
+    data = read_yaml(MEASURED)
+    printed = copy.deepcopy(data)
+    printed["aero"] = {**yaml.safe_load(aero_block.stdout)["aero"],
+                       "air_density": data["aero"]["air_density"],
+                       "ride_height_reference": data["aero"]["ride_height_reference"]}
+    printed["rear"]["bump_stop"] = yaml.safe_load(bump_block.stdout)["bump_stop"]
+    p = tmp_path / "printed.yaml"
+    p.write_text(yaml.safe_dump(printed, sort_keys=False))
+    assert load_setup(p) == load_setup(MEASURED)
+    a = _run("pmi", str(MEASURED), "-f", "json", *FAST)
+    b = _run("pmi", str(p), "-f", "json", *FAST)
+    for key in ("pmi", "abi", "pmi_half_step", "abi_half_step"):
+        assert a[key] == pytest.approx(b[key], rel=1e-12, abs=0), key
+    assert a["variance_density"] == b["variance_density"]
+    assert "measured_data" in a and "measured_data" not in b
+    err = a["measured_data"]["aero_map"]["error"]
+    assert set(err) == {"cz", "cm", "ab"} and 0 < err["cz"]["max_pct"] < 3
+    assert a["measured_data"]["rear_bump_stop"]["range_mm"] == [0.0, 14.0]
+
+
+def test_trim_outside_the_map_range_is_warned_with_the_speed() -> None:
+    """The warning names the first grid speed whose trim ride height is outside the
+    table's range (read off the trim table itself)."""
+    doc = _run("trim", "f3-measured", "-f", "json", *FAST)
+    rows = doc["rows"]
+    rng = doc["measured_data"]["aero_map"]["range_mm"]
+    first = next(r["speed_kmh"] for r in rows
+                 if not rng["front"][0] <= r["ride_height_front_mm"] <= rng["front"][1])
+    msgs = [w for w in doc["warnings"] if "front ride-height range" in w]
+    assert len(msgs) == 1 and f"at {first:.4g} km/h" in msgs[0]
+    assert "extrapolated" in msgs[0]
+    res = runner.invoke(app, ["trim", "f3-measured", *FAST])
+    assert "aero map fitted from" in res.stderr and "cz max" in res.stderr
+    # Inside circuit 1's speed range the trim stays on the table: no range warning.
+    pmi = _run("pmi", "f3-measured", "-f", "json", *FAST)
+    assert not any("ride-height range" in w for w in pmi["warnings"])
+
+
+def _copy_measured(tmp_path: Path) -> dict[str, Any]:
+    shutil.copytree(bundled_setups_dir() / "measured", tmp_path / "measured")
+    return copy.deepcopy(read_yaml(MEASURED))
+
+
+@pytest.mark.parametrize(("change", "expect"), [
+    (lambda d: d["aero"].__setitem__("map", "nowhere.csv"), ["aero.map", "nowhere.csv",
+                                                             "file not found"]),
+    (lambda d: d["aero"].__setitem__("cz", {"c0": 3}), ["aero.cz", "replaces cz, cm and ab"]),
+    (lambda d: d["aero"].__setitem__("degree", 4), ["aero.degree", "expected 2 or 3"]),
+    (lambda d: d["aero"].__setitem__("form", "xy"), ["aero.form", "expected cm or ab"]),
+    (lambda d: d["aero"].__setitem__("form", "ab"), ["aero.map", "form ab needs a ab column"]),
+    (lambda d: d["aero"].__setitem__("degre", 3), ["aero.degre", "unknown key"]),
+    (lambda d: d["aero"].__setitem__("map", 3), ["aero.map", "expected the path"]),
+    (lambda d: d["rear"]["bump_stop"].__setitem__("coefficients", [1]),
+     ["rear.bump_stop.coefficients", "curve replaces coefficients"]),
+    (lambda d: d["rear"]["bump_stop"].__setitem__("curve", "measured/none.csv"),
+     ["rear.bump_stop.curve", "none.csv", "file not found"]),
+])
+def test_bad_measured_keys_exit_2_naming_the_key(tmp_path: Path, change: Any,
+                                                 expect: list[str]) -> None:
+    data = _copy_measured(tmp_path)
+    change(data)
+    p = tmp_path / "car.yaml"
+    p.write_text(yaml.safe_dump(data, sort_keys=False))
+    res = runner.invoke(app, ["trim", str(p), *FAST])
+    assert res.exit_code == 2, res.output
+    assert str(p) in res.stderr and "Traceback" not in res.output
+    for text in expect:
+        assert text in res.stderr
+
+
+def test_bad_row_of_a_table_named_through_the_setup(tmp_path: Path) -> None:
+    data = _copy_measured(tmp_path)
+    lines = (tmp_path / "measured" / "f3-aero-map.csv").read_text().splitlines()
+    lines[10] = lines[10].rsplit(",", 1)[0] + ",inf"
+    (tmp_path / "measured" / "f3-aero-map.csv").write_text("\n".join(lines) + "\n")
+    p = tmp_path / "car.yaml"
+    p.write_text(yaml.safe_dump(data, sort_keys=False))
+    with pytest.raises(InputError) as exc:
+        load_setup(p)
+    msg = str(exc.value)
+    assert str(p) in msg and "aero.map" in msg and "f3-aero-map.csv" in msg
+    assert "row 11, column cm: expected a finite number" in msg
+
+
+def test_cm_scale_sweep_on_a_table_car_scales_the_fitted_cm() -> None:
+    """Sweeps work on setup_to_dict of the loaded car: the fitted maps become plain
+    coefficients (cubic terms included) and cm_scale multiplies all of them."""
+    data = setup_to_dict(load_setup(MEASURED))
+    assert "map" not in data["aero"] and "hf3" in data["aero"]["cm"]
+    ref = sweep.build_variant(data, sweep.VariantSpec("baseline", None, (), "b"), "m").car
+    p = sweep.resolve_param("cm_scale", data)
+    var = sweep.build_variant(data, sweep.VariantSpec("cm_scale", 0.98, ((p, 0.98),), "c"),
+                              "m").car
+    assert ref.aero.cm is not None and var.aero.cm is not None
+    np.testing.assert_allclose(var.aero.cm.terms(), ref.aero.cm.scaled(0.98).terms(),
+                               rtol=1e-11)
+
+
+def test_loading_a_setup_with_a_map_adds_under_100_ms() -> None:
+    """Best of 5: load_setup of the bundled example minus load_setup of the baseline."""
+    def best(path: Path) -> float:
+        t = []
+        for _ in range(5):
+            t0 = time.perf_counter()
+            load_setup(path)
+            t.append(time.perf_counter() - t0)
+        return min(t)
+
+    extra = best(MEASURED) - best(resolve_setup(None))
+    assert extra < 0.1, extra
