@@ -15,7 +15,14 @@ import numpy as np
 from numpy.typing import NDArray
 
 from aeroride_cli.model.car import Car, Settings, Track, speed_grid
-from aeroride_cli.model.index import damping_crossings, on_grid, range_selection, speed_index
+from aeroride_cli.model.index import (
+    damping_crossings,
+    on_grid,
+    range_selection,
+    speed_index,
+    time_weighted,
+    time_weights,
+)
 from aeroride_cli.model.linearise import OUTPUTS, LinearModel, linearize
 from aeroride_cli.model.modes import Modes, eigen, modal_analysis, unstable_ranges
 from aeroride_cli.model.response import frequency_response, modal_form
@@ -55,8 +62,11 @@ def analysis_speeds(settings: Settings, tracks: tuple[Track, ...] = (),
         speed range); without it only the speeds an index needs are kept.
     """
     ends: list[float] = list(settings.extra_speeds)
+    traced: list[float] = []
     for t in tracks:
         ends += [t.speed_min, t.speed_max]
+        traced += list(trace_speeds(t, settings.speed_step))
+    ends += traced
     extra = np.array(ends)
     if half_step and tracks:
         hi = max(t.speed_max for t in tracks)
@@ -70,8 +80,58 @@ def analysis_speeds(settings: Settings, tracks: tuple[Track, ...] = (),
         keep = np.zeros(speeds.size, dtype=bool)
         for t in tracks:
             keep |= (speeds >= t.speed_min - 1e-9) & (speeds <= t.speed_max + 1e-9)
+        for v in traced:
+            keep |= np.abs(speeds - v) < 1e-9
         speeds = speeds[keep]
     return speeds
+
+
+def trace_speeds(track: Track, step: float) -> FloatArray:
+    """Grid speeds a track's logged lap gives time to (none without a trace). [m/s]"""
+    if track.speed_trace is None:
+        return np.zeros(0)
+    grid, _ = time_weights(track.speed_trace.time, track.speed_trace.speed, step)
+    return grid
+
+
+@dataclass(frozen=True)
+class TimeWeighted:
+    """Lap-time-weighted indices of a track with a logged lap (model-spec section 9).
+
+    Attributes
+    ----------
+    pmi, abi : ``sum_i w_i sigma^2(V_i)``: the lap's mean-square pitch-moment
+        [N^2 m^2] and aerobalance [-] fluctuation; NaN when a weighted speed has no
+        valid result.
+    speed, fraction : the weighted grid speeds [m/s] and their share of the lap time.
+    missing : weighted speeds without a valid result. [m/s]
+    lap_time : [s]
+    """
+
+    pmi: float
+    abi: float
+    speed: FloatArray
+    fraction: FloatArray
+    missing: FloatArray
+    lap_time: float
+
+
+def time_weighted_index(vd: VarianceDensity, track: Track, road_class: str | None = None
+                        ) -> TimeWeighted | None:
+    """The time-weighted PMI and ABI of a track's logged lap, or None without a trace.
+
+    ``vd`` must come from :func:`variance_density` with ``track`` among its tracks
+    (so every weighted grid speed was evaluated).
+    """
+    trace = track.speed_trace
+    if trace is None:
+        return None
+    gd0 = road_class_gd0((road_class or track.road_class).upper())
+    grid, frac = time_weights(trace.time, trace.speed, vd.step)
+    pm, missing = time_weighted(grid, frac, vd.speed, vd.pitch_moment * gd0, vd.valid)
+    ab, _ = time_weighted(grid, frac, vd.speed, vd.aerobalance * gd0, vd.valid)
+    return TimeWeighted(pmi=pm, abi=ab, speed=grid, fraction=frac, missing=missing,
+                        lap_time=float(trace.time[-1] - trace.time[0]))
 
 
 def trim_sweep(car: Car, settings: Settings, tracks: tuple[Track, ...] = ()) -> TrimResult:
@@ -380,4 +440,5 @@ def pmi(car: Car, track: Track, settings: Settings, baseline: Car | None = None
 __all__ = ["OUTPUTS", "INDEX_OUTPUTS", "analysis_speeds", "trim_sweep", "modes", "ModesResult",
            "response", "FrequencyResponse", "variance_density", "VarianceDensity",
            "variance_density_at", "concat_densities", "index_from_density", "IndexResult",
-           "normalise", "pmi", "on_grid"]
+           "normalise", "pmi", "on_grid", "TimeWeighted", "time_weighted_index",
+           "trace_speeds"]

@@ -535,7 +535,8 @@ def pmi(
         found += base_found
         inputs.append(base_path)
     outdir = _prepare_out(out, inputs, ["pmi.json", "pmi_variance_density.csv",
-                                        "pmi_variance_density.png"])
+                                        "pmi_variance_density.png"]
+                          + (["pmi_time_at_speed.png"] if track_.speed_trace else []))
 
     from aeroride_cli import analysis
     from aeroride_cli.report import tables
@@ -555,6 +556,7 @@ def pmi(
     vd = density(car_)
     result = analysis.index_from_density(vd, track_, settings.road_class)
     _require_index(result, "")
+    weighted = analysis.time_weighted_index(vd, track_, settings.road_class)
     vd_base = None
     if base is not None:
         vd_base = density(base)
@@ -571,23 +573,37 @@ def pmi(
     doc = tables.pmi_dict(result, settings, setup=str(path), track_file=str(track_path),
                           baseline=base.name if base is not None else None, warnings=found)
     doc.update(measured)
+    if weighted is not None:
+        doc.update(_time_weighted_doc(weighted, doc["warnings"]))
     for w in doc["warnings"][len(found):]:
         _warn(w)
     if outdir is not None:
         from aeroride_cli.report import plots
 
-        _write_outputs(outdir, {
+        files: dict[str, Any] = {
             "pmi.json": tables.to_json(doc),
             "pmi_variance_density.csv": tables.to_csv(tables.variance_density_table(vd, result)),
             "pmi_variance_density.png":
                 lambda: plots.pmi_variance_density_figure(vd, result, vd_base),
-        })
+        }
+        if weighted is not None:
+            from aeroride_cli.report.trace_plots import time_at_speed_figure
+
+            files["pmi_time_at_speed.png"] = lambda: time_at_speed_figure(result, weighted)
+        _write_outputs(outdir, files)
     if fmt is OutputFormat.json:
         typer.echo(tables.to_json(doc), nl=False)
     elif fmt is OutputFormat.csv:
-        typer.echo(tables.to_csv(tables.pmi_summary_table(doc)), nl=False)
+        summary = tables.pmi_summary_table(doc)
+        for key in TIME_WEIGHTED_KEYS:
+            if key in doc:
+                summary[key] = math.nan if doc[key] is None else doc[key]
+        typer.echo(tables.to_csv(summary), nl=False)
     else:
-        typer.echo(tables.pmi_summary_text(doc), nl=False)
+        text = tables.pmi_summary_text(doc)
+        if weighted is not None:
+            text += _time_weighted_text(doc)
+        typer.echo(text, nl=False)
     _report_written(outdir)
     if fail_above is not None:
         gated = result.pmi_normalised if base is not None else result.pmi
@@ -597,6 +613,35 @@ def pmi(
                                    "(the baseline PMI is zero)")
         if gated > fail_above:
             raise GateError(f"{what} {gated:.6g} is above --fail-above {fail_above:g}")
+
+
+#: Keys of ``pmi`` with a track's logged lap (model-spec section 9 lap weighting).
+TIME_WEIGHTED_KEYS = ("pmi_time_weighted", "abi_time_weighted")
+
+
+def _time_weighted_doc(weighted: Any, warnings_: list[str]) -> dict[str, Any]:
+    """JSON keys of the time-weighted indices (null when a weighted speed has no valid
+    result, with a warning appended to ``warnings_`` and printed)."""
+    def val(x: float) -> float | None:
+        return float(x) if math.isfinite(x) else None
+
+    if weighted.missing.size:
+        speeds = ", ".join(f"{v * KMH:g}" for v in weighted.missing[:8])
+        warnings_.append("pmi_time_weighted and abi_time_weighted are null: the lap spends "
+                         f"time at speeds without a valid result ({speeds} km/h)")
+        _warn(warnings_[-1])
+    return {"pmi_time_weighted": val(weighted.pmi), "abi_time_weighted": val(weighted.abi),
+            "lap_time_s": weighted.lap_time}
+
+
+def _time_weighted_text(doc: dict[str, Any]) -> str:
+    def num(x: Any, unit: str) -> str:
+        return "n/a" if x is None else f"{x:.6g}{unit}"
+
+    rows = [("PMI time-weighted", num(doc["pmi_time_weighted"], " N^2 m^2")),
+            ("ABI time-weighted", num(doc["abi_time_weighted"], "")),
+            ("lap time", f"{doc['lap_time_s']:g} s")]
+    return "".join(f"{k:<20}  {v}\n" for k, v in rows)
 
 
 def _require_index(result: Any, which: str) -> None:

@@ -1,11 +1,13 @@
 #!/usr/bin/env python
-"""Write the synthetic measured-data examples bundled in setups/measured/.
+"""Write the synthetic measured-data examples bundled in setups/measured/ and tracks/.
 
 SYNTHETIC DATA, not measurements: the aero map table is the bundled F3 baseline's
 quadratic map (setups/f3-baseline.yaml) plus a cubic diffuser-stall term on the rear
 axle load and 0.3 % multiplicative noise; the bump-stop curve is the baseline's rear
-bump-stop polynomial plus noise of 0.05 % of full scale. Seeded, so a rerun writes the
-same files::
+bump-stop polynomial plus noise of 0.05 % of full scale; the lap speed trace
+(tracks/example-lap-trace.csv) is a point-mass lap of an invented 3.3 km circuit
+(acceleration limited by drag, braking at 3 g, corners at fixed speeds), sampled at
+10 Hz. Seeded, so a rerun writes the same files::
 
     python scripts/make_measured_examples.py
 """
@@ -18,7 +20,12 @@ import numpy as np
 
 from aeroride_cli.io import load_setup, resolve_setup
 
-OUT = Path(__file__).resolve().parent.parent / "setups" / "measured"
+ROOT = Path(__file__).resolve().parent.parent
+OUT = ROOT / "setups" / "measured"
+TRACKS = ROOT / "tracks"
+#: The invented circuit: (straight length before the corner [m], corner speed [km/h]).
+CORNERS = ((420, 95), (260, 140), (150, 70), (610, 175), (330, 115), (200, 85), (540, 150),
+           (280, 100), (500, 130))
 #: Cubic stall term on the rear axle load (C_z gains it, C_m loses it). [per mm^3]
 STALL = 5e-6
 STALL_AT = 23.0  # [mm] rear ride height of the inflection
@@ -66,5 +73,40 @@ def main() -> None:
     (OUT / "f3-rear-bump-stop.csv").write_text("\n".join(lines) + "\n", encoding="utf-8")
 
 
+def lap_trace() -> tuple[np.ndarray, np.ndarray]:
+    """Time [s] and speed [km/h] at 10 Hz of a point-mass lap of :data:`CORNERS`."""
+    ds = 1.0
+    limits: list[float] = []
+    for straight, corner in CORNERS:
+        limits += [1e9] * int(straight / ds) + [corner / 3.6] * 40   # 40 m of corner
+    vlim = np.array(limits)
+    n = vlim.size
+    v = np.empty(n)
+    v[0] = vlim[-1]
+    vmax, a0, brake = 61.0, 9.0, 3.0 * 9.80665
+    for i in range(1, n):    # accelerate, drag-limited towards vmax
+        a = a0 * max(0.0, 1 - (v[i - 1] / vmax) ** 2)
+        v[i] = min(vlim[i], np.sqrt(v[i - 1] ** 2 + 2 * a * ds))
+    for _ in range(2):       # brake into every corner (twice: the lap wraps)
+        for i in range(n - 2, -1, -1):
+            v[i] = min(v[i], np.sqrt(v[i + 1] ** 2 + 2 * brake * ds))
+        v[-1] = min(v[-1], np.sqrt(v[0] ** 2 + 2 * brake * ds))
+    t = np.concatenate([[0.0], np.cumsum(2 * ds / (v[1:] + v[:-1]))])
+    ts = np.arange(0.0, t[-1], 0.1)
+    return ts, np.interp(ts, t, v) * 3.6
+
+
+def write_trace() -> None:
+    t, v = lap_trace()
+    lines = [
+        "# SYNTHETIC lap speed trace, not logged: a point-mass lap of an invented 3.3 km",
+        "# circuit at 10 Hz (scripts/make_measured_examples.py).",
+        "time_s,speed_kmh",
+    ]
+    lines += [f"{a:.1f},{b:.2f}" for a, b in zip(t, v, strict=True)]
+    (TRACKS / "example-lap-trace.csv").write_text("\n".join(lines) + "\n", encoding="utf-8")
+
+
 if __name__ == "__main__":
     main()
+    write_trace()

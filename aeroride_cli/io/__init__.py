@@ -387,9 +387,12 @@ def track_from_dict(data: dict[str, Any], source: str) -> Track:
     Parameters
     ----------
     data : dict
-        The track mapping (speeds in km/h).
+        The track mapping (speeds in km/h). ``speed_trace`` (a logged lap, see
+        :mod:`aeroride_cli.io.traces`) is read here; without ``speed_range`` the range
+        is the trace's lowest to highest speed.
     source : str
-        Where it came from, for messages; its stem names a track without ``name``.
+        Where it came from, for messages and as the directory a trace path is
+        relative to; its stem names a track without ``name``.
 
     Returns
     -------
@@ -402,6 +405,14 @@ def track_from_dict(data: dict[str, Any], source: str) -> Track:
     """
     if not isinstance(data, dict):
         raise InputError("the top level must be a mapping of keys", source=source)
+    trace = None
+    if "speed_trace" in data:
+        from aeroride_cli.io.traces import read_speed_trace
+
+        trace = read_speed_trace(data["speed_trace"], source)
+        data = {k: v for k, v in data.items() if k != "speed_trace"}
+        if "speed_range" not in data:
+            data["speed_range"] = [min(trace.speed) * _KMH, max(trace.speed) * _KMH]
     m: TrackModel = _validate(TrackModel, data, source)
     return Track(
         name=m.name if m.name is not None else _stem(source),
@@ -410,6 +421,7 @@ def track_from_dict(data: dict[str, Any], source: str) -> Track:
         road_class=m.road_class,
         downforce=m.downforce or "",
         bump_level=m.bump_level or "",
+        speed_trace=trace,
     )
 
 

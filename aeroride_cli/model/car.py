@@ -246,6 +246,25 @@ class Car:
 
 
 @dataclass(frozen=True)
+class SpeedTrace:
+    """A logged lap: speed against time.
+
+    Parameters
+    ----------
+    time : tuple of float
+        Sample times, strictly increasing. [s]
+    speed : tuple of float
+        Speed at each sample, >= 0. [m/s]
+    source : str
+        The file, for reports.
+    """
+
+    time: tuple[float, ...]
+    speed: tuple[float, ...]
+    source: str = ""
+
+
+@dataclass(frozen=True)
 class Track:
     """A circuit's speed range and road.
 
@@ -258,6 +277,8 @@ class Track:
         ISO 8608 class A..H.
     downforce, bump_level : str
         Informational (paper Table 1).
+    speed_trace : SpeedTrace or None
+        A logged lap for the time-weighted indices.
     """
 
     name: str
@@ -266,6 +287,7 @@ class Track:
     road_class: str = "C"
     downforce: str = ""
     bump_level: str = ""
+    speed_trace: SpeedTrace | None = field(default=None, repr=False)
 
 
 @dataclass(frozen=True)

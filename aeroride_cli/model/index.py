@@ -11,7 +11,7 @@ reported.
 from __future__ import annotations
 
 import numpy as np
-from numpy.typing import NDArray
+from numpy.typing import ArrayLike, NDArray
 
 FloatArray = NDArray[np.float64]
 BoolArray = NDArray[np.bool_]
@@ -75,3 +75,69 @@ def damping_crossings(speed: FloatArray, damping_ratio: FloatArray, v_min: float
     a, b = z0[cross], z1[cross]
     vc = speed[i] + (speed[i + 1] - speed[i]) * a / (a - b)
     return sorted(float(x) for x in vc if v_min <= x <= v_max)
+
+
+def time_weights(time: ArrayLike, speed: ArrayLike, step: float
+                 ) -> tuple[FloatArray, FloatArray]:
+    """Time at each grid speed of a logged lap (model-spec section 9 lap weighting).
+
+    Each interval ``[t_k, t_k+1]`` adds its duration to the grid speed (a multiple of
+    ``step``) nearest to its mean speed ``(v_k + v_k+1) / 2``; a tie goes to the lower
+    one.
+
+    Parameters
+    ----------
+    time : array_like, shape (n,)
+        Sample times, strictly increasing. [s]
+    speed : array_like, shape (n,)
+        Speeds at the samples. [m/s]
+    step : float
+        Grid step. [m/s]
+
+    Returns
+    -------
+    grid_speed : numpy.ndarray
+        The grid speeds that get time, increasing. [m/s]
+    fraction : numpy.ndarray
+        Their share of the lap time (sums to 1). [-]
+    """
+    t = np.asarray(time, dtype=float)
+    v = np.asarray(speed, dtype=float)
+    dt = np.diff(t)
+    mean = 0.5 * (v[:-1] + v[1:])
+    # Nearest multiple, ties to the lower: ceil(x - 1/2); the tolerance keeps a tie
+    # that rounding put a hair above the half (km/h -> m/s) a tie.
+    k = np.ceil(mean / step - 0.5 - _TOL).astype(np.int64)
+    k = np.maximum(k, 0)
+    idx, inverse = np.unique(k, return_inverse=True)
+    total = np.zeros(idx.size)
+    np.add.at(total, inverse, dt)
+    return idx * step, total / dt.sum()
+
+
+def time_weighted(grid_speed: FloatArray, fraction: FloatArray, speed: FloatArray,
+                  density: FloatArray, valid: BoolArray) -> tuple[float, FloatArray]:
+    """``sum_i w_i density(V_i)`` over the weighted grid speeds (model-spec section 9).
+
+    Parameters
+    ----------
+    grid_speed, fraction : from :func:`time_weights`. [m/s, -]
+    speed, density, valid : the analysis speeds, the density there and its validity.
+
+    Returns
+    -------
+    value : float
+        NaN when a weighted speed is missing, not valid or not finite.
+    missing : numpy.ndarray
+        The weighted grid speeds without a valid finite density. [m/s]
+    """
+    pos = np.searchsorted(speed, grid_speed)
+    pos = np.clip(pos, 0, max(speed.size - 1, 0))
+    lower = np.clip(pos - 1, 0, None)
+    near = np.where(np.abs(speed[lower] - grid_speed) < np.abs(speed[pos] - grid_speed),
+                    lower, pos)
+    found = np.abs(speed[near] - grid_speed) < 1e-9 * max(1.0, float(grid_speed.max(initial=1)))
+    ok = found & valid[near] & np.isfinite(density[near])
+    if not np.all(ok):
+        return float("nan"), grid_speed[~ok]
+    return float(np.sum(fraction * density[near])), grid_speed[:0]

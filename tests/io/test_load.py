@@ -104,7 +104,8 @@ def delete_in(data: dict[str, Any], dotted: str) -> None:
 def test_bundled_dirs_hold_the_reference_files() -> None:
     assert (bundled_setups_dir() / "f3-baseline.yaml").is_file()
     assert "f3-baseline" in bundled_setup_names()
-    assert bundled_track_names() == ["circuit1", "circuit2", "circuit3", "circuit4"]
+    assert bundled_track_names() == ["circuit1", "circuit2", "circuit3", "circuit4",
+                                     "example-lap"]
     assert resolve_track("circuit1") == bundled_tracks_dir() / "circuit1.yaml"
     assert resolve_setup(None) == resolve_setup("f3-baseline")
 
