@@ -21,7 +21,7 @@ __all__ = ["FitFormat", "aero_yaml", "bump_stop_yaml", "fit_app", "register"]
 
 fit_app = typer.Typer(
     name="fit", add_completion=False, rich_markup_mode=None, no_args_is_help=True,
-    help="Fit measured data: an aero map table (Fig. 2) or a bump-stop curve (Fig. 3).")
+    help="Least-squares fits of measured aero map tables and bump-stop curves (paper Figs. 2-3)")
 
 
 class FitFormat(StrEnum):
