@@ -44,12 +44,15 @@ def register(app: typer.Typer) -> None:
         """
         from aeroride_cli import paper as lib
         from aeroride_cli.io import read_yaml
+        from aeroride_cli.io.maps import resolve_measured
         from aeroride_cli.report import tables
 
         path, _ = c._load_car(car)
         names = [*lib.FIGURES, *lib.MARKER_FILES]
         out_dir = c._prepare_out(out, [path], names)
-        run = lib.run_paper(read_yaml(path), str(path))
+        # Measured tables (aero.map, bump_stop.curve) become coefficients first: the
+        # variants edit the coefficients.
+        run = lib.run_paper(resolve_measured(read_yaml(path), str(path)).data, str(path))
         result = lib.evaluate_markers(run)
         if out_dir is not None:
             lib.write_paper(out_dir, run, result)

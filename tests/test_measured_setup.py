@@ -163,3 +163,19 @@ def test_loading_a_setup_with_a_map_adds_under_100_ms() -> None:
 
     extra = best(MEASURED) - best(resolve_setup(None))
     assert extra < 0.1, extra
+
+
+def test_paper_variants_of_a_table_car_edit_the_fitted_coefficients() -> None:
+    """aeroride paper resolves the tables first (cli_paper), so the Fig. 12 variants that
+    edit coefficients (C_m +/- 2 %) apply to the fitted map."""
+    from aeroride_cli import paper
+    from aeroride_cli.io import car_from_dict
+    from aeroride_cli.io.maps import resolve_measured
+
+    data = resolve_measured(read_yaml(MEASURED), str(MEASURED)).data
+    base = car_from_dict(data, str(MEASURED))
+    plus = car_from_dict(paper.variant_setup(data, "cm-plus-2pct"), "v")
+    assert base == load_setup(MEASURED)
+    assert base.aero.cm is not None and plus.aero.cm is not None
+    np.testing.assert_allclose(plus.aero.cm.terms(), base.aero.cm.scaled(1.02).terms(),
+                               rtol=1e-11)
