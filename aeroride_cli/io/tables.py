@@ -135,7 +135,7 @@ def read_table(path: str | Path, required: tuple[str, ...], optional: tuple[str,
         raise InputError(
             f"row {header_line}: missing column{'s' if len(missing) > 1 else ''} "
             f"{', '.join(missing)} (the header has: {', '.join(header) or 'nothing'}; "
-            f"a {what} needs {', '.join(required)})", source=source)
+            f"{what} tables need {', '.join(required)})", source=source)
     wanted = [*required, *(c for c in optional if c in header)]
     index = {c: header.index(c) for c in wanted}
     if not rows:
