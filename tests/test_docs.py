@@ -23,7 +23,15 @@ from typer.testing import CliRunner
 
 from aeroride_cli import sweep
 from aeroride_cli.cli import app
-from aeroride_cli.io import load_setup, load_track, resolve_setup, schema, setup_to_dict
+from aeroride_cli.io import (
+    load_setup,
+    load_track,
+    maps,
+    resolve_setup,
+    schema,
+    setup_to_dict,
+    traces,
+)
 from tests.outputs import read_csv
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -44,15 +52,20 @@ FOREIGN_COMMANDS = ("pip", "python -m pytest", "pytest", "dask ", "ruff", "mypy"
 @pytest.fixture(scope="module")
 def commands() -> dict[str, set[str]]:
     """Command name -> its options (long and short, both sides of a --x/--no-x flag)."""
-    group = typer.main.get_command(app)
-    out = {}
-    for name, cmd in group.commands.items():  # type: ignore[attr-defined]
+    def options(cmd: Any) -> set[str]:
         opts = {"--help"}
         for p in cmd.params:
             if p.param_type_name == "option":
                 opts.update(p.opts)
                 opts.update(p.secondary_opts)
-        out[name] = opts
+        # a command group (``fit``): the options of each of its commands
+        for sub in getattr(cmd, "commands", {}).values():
+            opts |= options(sub)
+        return opts
+
+    group = typer.main.get_command(app)
+    out = {name: options(cmd)
+           for name, cmd in group.commands.items()}  # type: ignore[attr-defined]
     out[""] = {"--version", "--help"}
     return out
 
@@ -88,7 +101,10 @@ def produced(tmp_path_factory: pytest.TempPathFactory) -> dict[str, set[str]]:
     csv_head = set(read_csv(run("pmi", "--baseline", "f3-baseline", *FAST, "-f", "csv")
                             .stdout)[0])
     density = set(read_csv((tmp / "pmi_variance_density.csv").read_text())[0])
-    out["pmi"] = keys(doc) | csv_head | density
+    # a car given by measured tables on a track with a logged lap adds its keys
+    measured = json.loads(run("pmi", "f3-measured", "-t", "example-lap", *FAST,
+                              "-f", "json").stdout)
+    out["pmi"] = keys(doc) | csv_head | density | keys(measured)
     doc = json.loads(run("sweep", "-p", "rear_gap=4", "-t", "circuit1", "-q", *FAST,
                          "-f", "json").stdout)
     out["sweep"] = set(doc["columns"]) | keys(doc)
@@ -287,6 +303,8 @@ def _schema_keys() -> set[str]:
     keys = {name for m in models for name in m.model_fields}
     keys |= set(sweep.MANIFEST_KEYS) | set(sweep.MANIFEST_SETTINGS)
     keys |= set(sweep.MANIFEST_SWEEP_KEYS) | {"setup", "label"}
+    # keys read before validation: measured tables and logged laps
+    keys |= set(maps.AERO_MAP_KEYS) | {"curve", "speed_trace"} | set(traces.TRACE_KEYS)
     return keys
 
 

@@ -13,7 +13,7 @@ spring_rate                N/mm at spring      N/m per corner at the spring (x 1
 damping                    N s/m per corner    N s/m per axle (x 2)
 bump_stop.gap              mm at spring        m per corner at the spring (/ 1e3)
 bump_stop.coefficients     N/mm^k, k = 1..4    N/m^k per corner (x 1e3, 1e6, 1e9, 1e12)
-aero cz / cm / ab          per mm, mm^2        per m, m^2 (:meth:`Poly2.from_mm`)
+aero cz / cm / ab          per mm, mm^2, mm^3  per m, m^2, m^3 (:meth:`Poly2.from_mm`)
 speed_range                km/h                m/s (/ 3.6)
 =========================  ==================  ==========================================
 
@@ -24,6 +24,7 @@ key path.
 from __future__ import annotations
 
 import re
+from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
@@ -31,6 +32,7 @@ from pydantic import BaseModel, ValidationError
 
 import aeroride_cli
 from aeroride_cli.errors import InputError
+from aeroride_cli.io.maps import resolve_measured
 from aeroride_cli.io.schema import (
     AxleModel,
     Poly2Model,
@@ -221,7 +223,8 @@ def _axle(m: AxleModel) -> Axle:
 
 
 def _poly(m: Poly2Model) -> Poly2:
-    return Poly2.from_mm(c0=m.c0, hf=m.hf, hr=m.hr, hf2=m.hf2, hr2=m.hr2, hfhr=m.hfhr)
+    return Poly2.from_mm(c0=m.c0, hf=m.hf, hr=m.hr, hf2=m.hf2, hr2=m.hr2, hfhr=m.hfhr,
+                         hf3=m.hf3, hr3=m.hr3, hf2hr=m.hf2hr, hfhr2=m.hfhr2)
 
 
 def car_from_dict(data: dict[str, Any], source: str) -> Car:
@@ -230,10 +233,11 @@ def car_from_dict(data: dict[str, Any], source: str) -> Car:
     Parameters
     ----------
     data : dict
-        The setup mapping in file units (docs/setup-format.md).
+        The setup mapping in file units (docs/setup-format.md). ``aero.map`` (a CSV
+        table) and ``<axle>.bump_stop.curve`` are fitted here (:mod:`aeroride_cli.io.maps`).
     source : str
-        Where it came from (a path), for messages; its stem names a car without
-        ``name``.
+        Where it came from (a path), for messages and as the directory that table
+        paths are relative to; its stem names a car without ``name``.
 
     Returns
     -------
@@ -248,7 +252,8 @@ def car_from_dict(data: dict[str, Any], source: str) -> Car:
     """
     if not isinstance(data, dict):
         raise InputError("the top level must be a mapping of keys", source=source)
-    m: SetupModel = _validate(SetupModel, data, source)
+    measured = resolve_measured(data, source)
+    m: SetupModel = _validate(SetupModel, measured.data, source)
     aero = AeroMap(
         reference_area=m.aero.reference_area,
         cz=_poly(m.aero.cz),
@@ -256,7 +261,13 @@ def car_from_dict(data: dict[str, Any], source: str) -> Car:
         ab=_poly(m.aero.ab) if m.aero.ab is not None else None,
         air_density=m.aero.air_density,
         ride_height_reference=m.aero.ride_height_reference,
+        fit=measured.aero,
     )
+    front, rear = _axle(m.front), _axle(m.rear)
+    if "front" in measured.bump_stops:
+        front = replace(front, bump_fit=measured.bump_stops["front"])
+    if "rear" in measured.bump_stops:
+        rear = replace(rear, bump_fit=measured.bump_stops["rear"])
     return Car(
         sprung_mass=m.sprung_mass,
         pitch_inertia=m.pitch_inertia,
@@ -264,8 +275,8 @@ def car_from_dict(data: dict[str, Any], source: str) -> Car:
         cg_to_front_axle=m.cg_to_front_axle / _MM,
         ride_height_front=m.static_ride_height.front / _MM,
         ride_height_rear=m.static_ride_height.rear / _MM,
-        front=_axle(m.front),
-        rear=_axle(m.rear),
+        front=front,
+        rear=rear,
         aero=aero,
         name=m.name if m.name is not None else _stem(source),
     )
@@ -376,9 +387,12 @@ def track_from_dict(data: dict[str, Any], source: str) -> Track:
     Parameters
     ----------
     data : dict
-        The track mapping (speeds in km/h).
+        The track mapping (speeds in km/h). ``speed_trace`` (a logged lap, see
+        :mod:`aeroride_cli.io.traces`) is read here; without ``speed_range`` the range
+        is the trace's lowest to highest speed.
     source : str
-        Where it came from, for messages; its stem names a track without ``name``.
+        Where it came from, for messages and as the directory a trace path is
+        relative to; its stem names a track without ``name``.
 
     Returns
     -------
@@ -391,6 +405,14 @@ def track_from_dict(data: dict[str, Any], source: str) -> Track:
     """
     if not isinstance(data, dict):
         raise InputError("the top level must be a mapping of keys", source=source)
+    trace = None
+    if "speed_trace" in data:
+        from aeroride_cli.io.traces import read_speed_trace
+
+        trace = read_speed_trace(data["speed_trace"], source)
+        data = {k: v for k, v in data.items() if k != "speed_trace"}
+        if "speed_range" not in data:
+            data["speed_range"] = [min(trace.speed) * _KMH, max(trace.speed) * _KMH]
     m: TrackModel = _validate(TrackModel, data, source)
     return Track(
         name=m.name if m.name is not None else _stem(source),
@@ -399,6 +421,7 @@ def track_from_dict(data: dict[str, Any], source: str) -> Track:
         road_class=m.road_class,
         downforce=m.downforce or "",
         bump_level=m.bump_level or "",
+        speed_trace=trace,
     )
 
 
