@@ -17,6 +17,8 @@ from numpy.typing import NDArray
 from aeroride_cli.model.car import Car, Settings, Track, speed_grid
 from aeroride_cli.model.index import damping_crossings, on_grid, range_selection, speed_index
 from aeroride_cli.model.linearise import OUTPUTS, LinearModel, linearize
+from aeroride_cli.model.metrics import METRICS, RoadHolding, mean_tyre_loads, road_holding
+from aeroride_cli.model.metrics import normalised as normalised_metrics
 from aeroride_cli.model.modes import Modes, eigen, modal_analysis, unstable_ranges
 from aeroride_cli.model.response import frequency_response, modal_form
 from aeroride_cli.model.response import variance_density as _variance_density
@@ -28,6 +30,10 @@ BoolArray = NDArray[np.bool_]
 
 #: Outputs whose variance density is integrated into an index.
 INDEX_OUTPUTS = ("pitch_moment", "aerobalance")
+#: Outputs of the road-holding and clearance metrics (model-spec section 9), evaluated
+#: in the same frequency integral as the index outputs.
+ROAD_HOLDING_OUTPUTS = ("tyre_load_front", "tyre_load_rear", "ride_height_front",
+                        "ride_height_rear")
 
 #: Relative PMI change between the step and the half step above which the index is
 #: reported as grid-dependent.
@@ -155,6 +161,10 @@ class VarianceDensity:
     converged, floor_contact, bump_stop_softening, unstable : (n,) bool
     damping_ratio : (n, 4) of the named modes
     valid : (n,) speeds usable for the index
+    tyre_load_front, tyre_load_rear : (n,) ``sigma^2_dFt / G_d(n0)``. [N^2 / m^3]
+    ride_height_front, ride_height_rear : (n,) ``sigma^2_h / G_d(n0)``. [m^2 / m^3]
+    tyre_load_mean_front, tyre_load_mean_rear : (n,) mean axle tyre loads at the
+        trims. [N]
     step : the analysis step. [m/s]
     """
 
@@ -168,6 +178,12 @@ class VarianceDensity:
     unstable: BoolArray
     damping_ratio: FloatArray
     valid: BoolArray
+    tyre_load_front: FloatArray
+    tyre_load_rear: FloatArray
+    ride_height_front: FloatArray
+    ride_height_rear: FloatArray
+    tyre_load_mean_front: FloatArray
+    tyre_load_mean_rear: FloatArray
     step: float
     trim: TrimResult = field(repr=False)
 
@@ -194,12 +210,15 @@ def variance_density_at(car: Car, settings: Settings, speeds: FloatArray) -> Var
     full = linearize(car, trim)
     eig = eigen(full.A)
     modes_ = modal_analysis(full, car.a, car.b, eig)
-    model = full.select(INDEX_OUTPUTS)
+    model = full.select(INDEX_OUTPUTS + ROAD_HOLDING_OUTPUTS)
     form = modal_form(model, eig)
     var = _variance_density(model, 1.0, settings.band, settings.refine, form)
     finite = np.all(np.isfinite(var), axis=1)
     valid = trim.valid & finite
+    load_f, load_r = mean_tyre_loads(car, trim.downforce, trim.pitch_moment)
     return VarianceDensity(
+        tyre_load_front=var[:, 2], tyre_load_rear=var[:, 3], ride_height_front=var[:, 4],
+        ride_height_rear=var[:, 5], tyre_load_mean_front=load_f, tyre_load_mean_rear=load_r,
         car=car.name, speed=np.asarray(speeds, dtype=float), pitch_moment=var[:, 0],
         aerobalance=var[:, 1], converged=trim.converged, floor_contact=trim.floor_contact,
         bump_stop_softening=trim.bump_stop_softening, unstable=modes_.any_unstable,
@@ -211,7 +230,9 @@ def concat_densities(parts: list[VarianceDensity]) -> VarianceDensity:
     first = parts[0]
     arrays = {}
     for name in ("speed", "pitch_moment", "aerobalance", "converged", "floor_contact",
-                 "bump_stop_softening", "unstable", "damping_ratio", "valid"):
+                 "bump_stop_softening", "unstable", "damping_ratio", "valid",
+                 "tyre_load_front", "tyre_load_rear", "ride_height_front", "ride_height_rear",
+                 "tyre_load_mean_front", "tyre_load_mean_rear"):
         arrays[name] = np.concatenate([getattr(p, name) for p in parts])
     trim = TrimResult(**{k: np.concatenate([getattr(p.trim, k) for p in parts])
                          for k in TrimResult.__dataclass_fields__})
@@ -232,6 +253,10 @@ class IndexResult:
     grid_dependent : the index changes by more than 1 % at half the step, or a
         damping ratio crosses zero in range.
     damping_crossings : speeds in range where a damping ratio changes sign. [m/s]
+    road_holding : tyre-load, ride-height, clearance and damping metrics of the range
+        (model-spec section 9); its scalars are None when a speed is excluded.
+    road_holding_normalised : ``{metric}_normalised`` ratios to a baseline (with
+        :func:`normalise`).
     """
 
     car: str
@@ -253,6 +278,28 @@ class IndexResult:
     grid_dependent: bool
     pmi_normalised: float | None = None
     abi_normalised: float | None = None
+    road_holding: RoadHolding | None = None
+    road_holding_normalised: dict[str, float | None] | None = None
+
+    def metric(self, name: str) -> float | None:
+        """An index or metric by name: ``pmi``, ``abi``, a road-holding metric
+        (:data:`aeroride_cli.model.metrics.METRICS`, SI) or its ``*_normalised`` ratio.
+        None when undefined."""
+        if name in ("pmi", "abi"):
+            x = float(getattr(self, name))
+            return x if np.isfinite(x) else None
+        if name in ("pmi_normalised", "abi_normalised"):
+            y: float | None = getattr(self, name)
+            return y if y is not None and np.isfinite(y) else None
+        if name.endswith("_normalised"):
+            if self.road_holding_normalised is None or name not in self.road_holding_normalised:
+                if name[:-len("_normalised")] in METRICS:
+                    return None
+                raise KeyError(name)
+            return self.road_holding_normalised[name]
+        if name in METRICS:
+            return None if self.road_holding is None else self.road_holding.metric(name)
+        raise KeyError(name)
 
     @property
     def warnings(self) -> list[str]:
@@ -344,7 +391,16 @@ def index_from_density(vd: VarianceDensity, track: Track, road_class: str | None
     crossings = tuple(damping_crossings(v[sel_half], vd.damping_ratio[sel_half],
                                         track.speed_min, track.speed_max))
     rel = abs(pmi_h / pmi - 1) if np.isfinite(pmi) and pmi > 0 else 0.0
+    trim = vd.trim
+    holding = road_holding(
+        v, vd.valid, step, track.speed_min, track.speed_max,
+        tyre_load_var=(vd.tyre_load_front * gd0, vd.tyre_load_rear * gd0),
+        ride_height_var=(vd.ride_height_front * gd0, vd.ride_height_rear * gd0),
+        tyre_load_mean=(vd.tyre_load_mean_front, vd.tyre_load_mean_rear),
+        ride_height=(trim.ride_height_front, trim.ride_height_rear),
+        damping_ratio=vd.damping_ratio)
     return IndexResult(
+        road_holding=holding,
         car=vd.car, track=track.name, speed_min=track.speed_min, speed_max=track.speed_max,
         road_class=cls, pmi=pmi, abi=abi, pmi_half_step=pmi_h, abi_half_step=abi_h,
         speed=v[sel], pitch_moment_var=np.where(vd.valid[sel], pm[sel], np.nan),
@@ -362,8 +418,12 @@ def normalise(result: IndexResult, baseline: IndexResult) -> IndexResult:
     def ratio(x: float, y: float) -> float:
         return x / y if np.isfinite(x) and np.isfinite(y) and y != 0 else float("nan")
 
+    holding = None
+    if result.road_holding is not None and baseline.road_holding is not None:
+        holding = normalised_metrics(result.road_holding, baseline.road_holding)
     return replace(result, pmi_normalised=ratio(result.pmi, baseline.pmi),
-                   abi_normalised=ratio(result.abi, baseline.abi))
+                   abi_normalised=ratio(result.abi, baseline.abi),
+                   road_holding_normalised=holding)
 
 
 def pmi(car: Car, track: Track, settings: Settings, baseline: Car | None = None
@@ -380,4 +440,4 @@ def pmi(car: Car, track: Track, settings: Settings, baseline: Car | None = None
 __all__ = ["OUTPUTS", "INDEX_OUTPUTS", "analysis_speeds", "trim_sweep", "modes", "ModesResult",
            "response", "FrequencyResponse", "variance_density", "VarianceDensity",
            "variance_density_at", "concat_densities", "index_from_density", "IndexResult",
-           "normalise", "pmi", "on_grid"]
+           "normalise", "pmi", "on_grid", "ROAD_HOLDING_OUTPUTS", "RoadHolding", "METRICS"]

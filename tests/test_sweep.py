@@ -264,18 +264,24 @@ def test_table_and_csv_forms() -> None:
 # execution: work once, parallel, dask
 
 
+def _assert_same_fields(ia: Any, ib: Any) -> None:
+    for f in dataclasses.fields(ia):
+        x, y = getattr(ia, f.name), getattr(ib, f.name)
+        if isinstance(x, np.ndarray):
+            assert x.tobytes() == y.tobytes(), f.name
+        elif dataclasses.is_dataclass(x):
+            _assert_same_fields(x, y)
+        elif isinstance(x, float) and np.isnan(x):
+            assert np.isnan(y), f.name
+        else:
+            assert x == y, f.name
+
+
 def _assert_same(a: sweep.SweepRun, b: sweep.SweepRun) -> None:
     for ca, cb in zip(a.cases, b.cases, strict=True):
         for (va, ia), (vb, ib) in zip(ca.rows, cb.rows, strict=True):
             assert va.spec == vb.spec
-            for f in dataclasses.fields(ia):
-                x, y = getattr(ia, f.name), getattr(ib, f.name)
-                if isinstance(x, np.ndarray):
-                    assert x.tobytes() == y.tobytes(), f.name
-                elif isinstance(x, float) and np.isnan(x):
-                    assert np.isnan(y), f.name
-                else:
-                    assert x == y, f.name
+            _assert_same_fields(ia, ib)
         for (_, da), (_, db) in zip(ca.densities, cb.densities, strict=True):
             assert da.pitch_moment.tobytes() == db.pitch_moment.tobytes()
             assert da.aerobalance.tobytes() == db.aerobalance.tobytes()
