@@ -19,6 +19,7 @@ from typing import TYPE_CHECKING, Annotated, Any
 import typer
 
 from aeroride_cli.errors import AeroRideError, ComputationError, GateError, InputError
+from aeroride_cli.report.roadholding import record_keys
 
 if TYPE_CHECKING:
     import pandas as pd
@@ -39,6 +40,19 @@ SWEEP_COLUMNS: tuple[str, ...] = (
 SWEEP_EXTRA_COLUMNS: tuple[str, ...] = ("grid_dependent", "excluded_speeds")
 #: Columns of ``aeroride batch``: the case first.
 BATCH_COLUMNS: tuple[str, ...] = ("case", *SWEEP_COLUMNS)
+#: Road-holding columns of sweep and batch rows (CSV and JSON), then ``rank``.
+ROAD_HOLDING_COLUMNS: tuple[str, ...] = (
+    "cpli_front", "cpli_rear", "cpl_variation_front", "cpl_variation_rear",
+    "ride_height_rms_front", "ride_height_rms_rear", "min_clearance_front",
+    "min_clearance_rear", "min_damping_ratio", "min_damping_speed_kmh",
+    "cpli_front_normalised", "cpli_rear_normalised", "cpl_variation_front_normalised",
+    "cpl_variation_rear_normalised", "ride_height_rms_front_normalised",
+    "ride_height_rms_rear_normalised", "min_clearance_front_normalised",
+    "min_clearance_rear_normalised", "min_damping_ratio_normalised", "rank")
+#: Road-holding columns the table for people shows (CSV and JSON have them all).
+ROAD_HOLDING_TABLE_COLUMNS: tuple[str, ...] = (
+    "cpl_variation_front_normalised", "cpl_variation_rear_normalised",
+    "min_clearance_front", "min_clearance_rear", "min_damping_ratio", "rank")
 
 SWEEP_FILES = ("sweep.csv", "sweep.json", "sweep_variance_density.png", "sweep_pmi.png",
                "sweep_aero.png")
@@ -125,8 +139,67 @@ def sweep_records(run: "SweepRun", with_case: bool = False) -> list[dict[str, An
                 "excluded_speeds": excluded_text(idx.speed, idx.excluded_speeds)
                 if idx.excluded_speeds else "",
             })
+            rec.update(record_keys(idx))
             out.append(rec)
     return out
+
+
+def rank_records(records: list[dict[str, Any]], rank_by: str, with_case: bool) -> None:
+    """Set every record's ``rank`` (1 = best by ``rank_by`` on its track, within its case
+    for a batch); rows with excluded speeds or an undefined value get None."""
+    from aeroride_cli.report.roadholding import add_ranks
+
+    ranked = [r for r in records if not r.get("excluded_speeds")]
+    for r in records:
+        r["rank"] = None
+    add_ranks(ranked, rank_by, ("case", "track") if with_case else ("track",))
+
+
+def _table_columns(columns: Sequence[str], rank_by: str) -> tuple[str, ...]:
+    """The columns of the table for people: the road-holding ones shortened."""
+    keep = [c for c in columns if c not in ROAD_HOLDING_COLUMNS]
+    extra = [*ROAD_HOLDING_TABLE_COLUMNS]
+    if rank_by in ROAD_HOLDING_COLUMNS and rank_by not in extra:
+        extra.insert(0, rank_by)
+    return (*keep, *extra)
+
+
+def check_gates(records: list[dict[str, Any]], gates: Sequence[Any], with_case: bool
+                ) -> None:
+    """Raise GateError naming every row that fails a gate condition (an undefined value
+    fails: an incomplete row cannot pass)."""
+    from aeroride_cli.constraints import failed
+
+    if not gates:
+        return
+    bad = []
+    for r in records:
+        for cond, value in failed(tuple(gates), r):
+            case = f"case {r['case']!r}, " if with_case else ""
+            what = r["param"] if r["value"] is None else (
+                r["value"] if isinstance(r["value"], str)
+                else f"{r['param']}={r['value']:.12g}")
+            shown = "undefined" if value is None else f"{value:.6g}"
+            bad.append(f"{case}{what} on {r['track']!r}: {cond.name} {shown} fails "
+                       f"{cond.text}")
+    if bad:
+        more = f"; and {len(bad) - 20} more" if len(bad) > 20 else ""
+        raise GateError(f"{len(bad)} gate failure(s): {'; '.join(bad[:20])}{more}")
+
+
+def _rank_option(rank_by: str) -> str:
+    from aeroride_cli.constraints import rankable
+
+    if rank_by not in rankable():
+        raise InputError(f"unknown metric {rank_by!r}; valid: {', '.join(rankable())}",
+                         key="--rank-by")
+    return rank_by
+
+
+def _gate_options(gate: Sequence[str] | None) -> list[Any]:
+    from aeroride_cli.constraints import parse_condition
+
+    return [parse_condition(g, key="--gate") for g in gate or []]
 
 
 def _speed_text(run: "SweepRun") -> list[tuple[str, str]]:
@@ -164,8 +237,8 @@ def _frame(records: list[dict[str, Any]], columns: Sequence[str], form: str,
                 row[col] = speed_text[i][j]
             else:
                 row[col] = ";".join(f"{v:.12g}" for v in rec[col])
-        for col in ("pmi_normalised", "abi_normalised"):
-            if row[col] is None:
+        for col in ("pmi_normalised", "abi_normalised", *ROAD_HOLDING_COLUMNS):
+            if col in row and row[col] is None and col != "rank":
                 row[col] = float("nan")
         rows.append(row)
     return pd.DataFrame(rows, columns=list(columns))
@@ -317,7 +390,8 @@ def _warn_rows(records: list[dict[str, Any]]) -> None:
 
 
 def _emit(fmt: Any, records: list[dict[str, Any]], columns: Sequence[str],
-          speed_text: list[tuple[str, str]], doc: Callable[[], dict[str, Any]]) -> None:
+          speed_text: list[tuple[str, str]], doc: Callable[[], dict[str, Any]],
+          table_columns: Sequence[str] | None = None) -> None:
     from aeroride_cli import cli as c
     from aeroride_cli.report import tables
 
@@ -326,7 +400,7 @@ def _emit(fmt: Any, records: list[dict[str, Any]], columns: Sequence[str],
     elif fmt is c.OutputFormat.csv:
         text = tables.to_csv(_frame(records, columns, "csv"))
     else:
-        text = tables.to_text(_frame(records, columns, "table", speed_text))
+        text = tables.to_text(_frame(records, table_columns or columns, "table", speed_text))
     typer.echo(text, nl=False)
 
 
@@ -404,6 +478,16 @@ def register(app: typer.Typer) -> None:
                         "points saved in DIR/.aeroride-sweep.")]
     plots_opt = Annotated[bool, typer.Option(
         "--plots/--no-plots", help="With --out: also write the PNG plots.")]
+    rank_opt = Annotated[str, typer.Option(
+        "--rank-by", metavar="METRIC",
+        help="Rank the rows of each track by this index or metric (column rank, 1 = "
+             "best): pmi, abi, cpl_variation_front, min_clearance_front, ... or a "
+             "*_normalised ratio. Rows with excluded speeds are not ranked.")]
+    gate_opt = Annotated[list[str] | None, typer.Option(
+        "--gate", metavar="'NAME<=X'", show_default=False,
+        help="Exit with status 3 when a row fails this condition on any index or metric "
+             "(e.g. 'cpl_variation_front_normalised<=1.05', 'min_clearance_front>=0'); "
+             "an undefined value fails. Repeat for several.")]
     fail_opt = Annotated[float | None, typer.Option(
         "--fail-above", metavar="X", show_default=False,
         help="Exit with status 3 when any normalised PMI is above X, naming the row(s); "
@@ -438,6 +522,8 @@ def register(app: typer.Typer) -> None:
         quiet: quiet_opt = False,
         fresh: fresh_opt = False,
         fail_above: fail_opt = None,
+        rank_by: rank_opt = "pmi",
+        gate: gate_opt = None,
         plots: plots_opt = True,
         fmt: c.FormatOpt = c.OutputFormat.table,
         out: c.OutOpt = None,
@@ -458,6 +544,8 @@ def register(app: typer.Typer) -> None:
         settings = c._settings(speed_step, max_speed, band, road_class)
         engine = _engine(jobs, backend, scheduler)
         _check_gate(fail_above)
+        rank_by = _rank_option(rank_by)
+        gates = _gate_options(gate)
         if preset is not None and param:
             raise InputError("give either --preset or --param, not both", key="--preset")
         if preset is None and values and not param:
@@ -484,7 +572,8 @@ def register(app: typer.Typer) -> None:
         run = _execute([case], settings, tracks, outdir=outdir, jobs=jobs, engine=engine,
                        scheduler=scheduler, quiet=quiet, fresh=fresh)
         records = sweep_records(run)
-        columns = (*SWEEP_COLUMNS, *SWEEP_EXTRA_COLUMNS)
+        rank_records(records, rank_by, with_case=False)
+        columns = (*SWEEP_COLUMNS, *SWEEP_EXTRA_COLUMNS, *ROAD_HOLDING_COLUMNS)
         _warn_rows(records)
 
         from aeroride_cli.report import tables
@@ -496,6 +585,8 @@ def register(app: typer.Typer) -> None:
                 "tracks": _tracks_doc(tracks, track_paths),
                 "settings": tables.settings_dict(settings),
                 "sweep": {"preset": preset, "params": _swept_values(case, len(specs))},
+                "rank_by": rank_by,
+                "gates": [g.text for g in gates],
                 "points": {"total": run.stats.total, "computed": run.stats.computed,
                            "reused": run.stats.reused},
                 "columns": list(columns),
@@ -508,10 +599,11 @@ def register(app: typer.Typer) -> None:
             outdir.write("sweep.json", tables.to_json(doc()))
             if plots:
                 _sweep_plots(outdir, run.cases[0], run, records, settings)
-        _emit(fmt, records, columns, speed_text, doc)
+        _emit(fmt, records, columns, speed_text, doc, _table_columns(columns, rank_by))
         if not quiet:
             c._report_written(outdir)
         _gate(records, fail_above, with_case=False)
+        check_gates(records, gates, with_case=False)
         _require_some_pmi(records)
 
     @app.command()
@@ -521,6 +613,8 @@ def register(app: typer.Typer) -> None:
             metavar="MANIFEST.yaml", show_default=False,
             help="Batch manifest: cars x tracks x sweeps (see docs/sweep.md).")],
         fail_above: fail_opt = None,
+        rank_by: rank_opt = "pmi",
+        gate: gate_opt = None,
         jobs: jobs_opt = 0,
         backend: backend_opt = None,
         scheduler: scheduler_opt = None,
@@ -551,14 +645,16 @@ def register(app: typer.Typer) -> None:
 
         engine = _engine(jobs, backend, scheduler)
         _check_gate(fail_above)
+        rank_by = _rank_option(rank_by)
         m = load_manifest(manifest)
+        gates = [*m.gates, *_gate_options(gate)]
         ms = m.settings
         settings = c._settings(
             speed_step if speed_step is not None else ms.get("speed_step", 2.5),
             max_speed if max_speed is not None else ms.get("max_speed", 235.0),
             band if band is not None else ms.get("band", (0.1, 60.0)),
             road_class if road_class is not None else ms.get("road_class"))
-        gate = fail_above if fail_above is not None else m.fail_above
+        gate_limit = fail_above if fail_above is not None else m.fail_above
         cases, tracks = manifest_cases(m)
         inputs = [m.path, *m.tracks, *(p for _, p in m.cars)]
         if m.baseline is not None:
@@ -568,7 +664,8 @@ def register(app: typer.Typer) -> None:
         run = _execute(cases, settings, tracks, outdir=outdir, jobs=jobs, engine=engine,
                        scheduler=scheduler, quiet=quiet, fresh=fresh)
         records = sweep_records(run, with_case=True)
-        columns = (*BATCH_COLUMNS, *SWEEP_EXTRA_COLUMNS)
+        rank_records(records, rank_by, with_case=True)
+        columns = (*BATCH_COLUMNS, *SWEEP_EXTRA_COLUMNS, *ROAD_HOLDING_COLUMNS)
         _warn_rows(records)
 
         from aeroride_cli.report import tables
@@ -580,7 +677,9 @@ def register(app: typer.Typer) -> None:
                 "baseline": str(m.baseline) if m.baseline is not None else None,
                 "tracks": _tracks_doc(tracks, m.tracks),
                 "settings": tables.settings_dict(settings),
-                "fail_above": gate,
+                "fail_above": gate_limit,
+                "rank_by": rank_by,
+                "gates": [g.text for g in gates],
                 "points": {"total": run.stats.total, "computed": run.stats.computed,
                            "reused": run.stats.reused},
                 "columns": list(columns),
@@ -593,8 +692,9 @@ def register(app: typer.Typer) -> None:
             if plots:
                 c._save_figure(outdir, "batch_pmi.png", lambda: _pmi_chart(
                     records, tracks, True, f"Normalised PMI - {m.path.name}"))
-        _emit(fmt, records, columns, _speed_text(run), doc)
+        _emit(fmt, records, columns, _speed_text(run), doc, _table_columns(columns, rank_by))
         if not quiet:
             c._report_written(outdir)
-        _gate(records, gate, with_case=True)
+        _gate(records, gate_limit, with_case=True)
+        check_gates(records, gates, with_case=True)
         _require_some_pmi(records)

@@ -61,6 +61,7 @@ from aeroride_cli.analysis import (
     normalise,
     variance_density_at,
 )
+from aeroride_cli.constraints import Condition
 from aeroride_cli.errors import ComputationError, InputError
 from aeroride_cli.model.car import Car, Settings, Track
 from aeroride_cli.model.trim import TrimResult
@@ -1024,6 +1025,9 @@ class Manifest:
         ``speed_step`` [km/h], ``max_speed`` [km/h], ``band`` [Hz], ``road_class``:
         only the keys given.
     fail_above : float or None
+    gates : tuple of Condition
+        Conditions every row must satisfy (``gates:``, e.g.
+        ``cpl_variation_front_normalised<=1.05``).
     """
 
     path: Path
@@ -1033,9 +1037,11 @@ class Manifest:
     sweeps: tuple[ManifestSweep, ...]
     settings: dict[str, Any]
     fail_above: float | None
+    gates: tuple[Condition, ...] = ()
 
 
-MANIFEST_KEYS = ("version", "cars", "baseline", "tracks", "sweeps", "settings", "fail_above")
+MANIFEST_KEYS = ("version", "cars", "baseline", "tracks", "sweeps", "settings", "fail_above",
+                 "gates")
 MANIFEST_SETTINGS = ("speed_step", "max_speed", "band", "road_class")
 MANIFEST_SWEEP_KEYS = ("name", "param", "values", "grid", "preset")
 DEFAULT_TRACKS = ("circuit1", "circuit2")
@@ -1158,7 +1164,25 @@ def load_manifest(path: str | os.PathLike[str]) -> Manifest:
     for i, n in enumerate(names):
         if n in names[:i]:
             raise err(f"sweeps[{i}].name", f"two sweeps are named {n!r}: give a name")
-    return Manifest(p, tuple(cars), baseline, tracks, tuple(sweeps), settings, fail_above)
+    gates = _manifest_gates(data.get("gates"), src)
+    return Manifest(p, tuple(cars), baseline, tracks, tuple(sweeps), settings, fail_above,
+                    gates)
+
+
+def _manifest_gates(raw: Any, src: str) -> tuple[Condition, ...]:
+    """The ``gates`` of a manifest: a list of conditions ``NAME<=X`` on any index,
+    metric or normalised ratio (:mod:`aeroride_cli.constraints`)."""
+    from aeroride_cli.constraints import parse_condition
+
+    if raw is None:
+        return ()
+    if not isinstance(raw, list):
+        raise InputError(f"expected a list of conditions such as "
+                         f"'cpl_variation_front_normalised<=1.05', got {raw!r}",
+                         source=src, key="gates")
+    return tuple(parse_condition(g, key=f"gates[{i}]", source=src) if isinstance(g, str)
+                 else parse_condition(repr(g), key=f"gates[{i}]", source=src)
+                 for i, g in enumerate(raw))
 
 
 def _manifest_values(v: Any, key: str, err: Callable[[str, str], InputError]

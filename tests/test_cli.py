@@ -295,7 +295,9 @@ def test_pmi_json_keys(runner: CliRunner) -> None:
     assert doc["road_class"] == "C"
     assert doc["pmi"] > 0 and doc["abi"] > 0 and doc["pmi_half_step"] > 0
     vd = doc["variance_density"]
-    assert set(vd[0]) == {"speed_kmh", "pitch_moment_var", "aerobalance_var"}
+    assert set(vd[0]) == {"speed_kmh", "pitch_moment_var", "aerobalance_var",
+                          "tyre_load_front_var", "tyre_load_rear_var",
+                          "ride_height_front_var", "ride_height_rear_var"}
     assert vd[0]["speed_kmh"] == 56.0 and vd[-1]["speed_kmh"] == 216.0
     assert isinstance(doc["grid_dependent"], bool)
     assert isinstance(doc["warnings"], list)

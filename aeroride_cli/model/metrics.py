@@ -149,9 +149,9 @@ def road_holding(speed: FloatArray, valid: BoolArray, step: float, v_min: float,
     shown = [np.where(ok, a, np.nan) for a in arrays]
     finite = ok & np.all(np.isfinite(np.stack(arrays + loads + heights)), axis=0)
     complete = vs.size >= 2 and bool(np.all(finite)) and v_max > v_min
-    none: list[float | None] = [None] * 10
     if not complete:
-        return RoadHolding(vs, *shown, *none)  # type: ignore[arg-type]
+        return RoadHolding(vs, shown[0], shown[1], shown[2], shown[3], None, None, None, None,
+                           None, None, None, None, None, None)
     span = v_max - v_min
     tf, tr, hf, hr = arrays
     cpli = [float(np.trapezoid(x, vs)) for x in (tf, tr)]
@@ -166,8 +166,8 @@ def road_holding(speed: FloatArray, valid: BoolArray, step: float, v_min: float,
         per_speed = np.nanmin(np.where(np.isfinite(zeta), zeta, np.inf), axis=1)
         i = int(np.argmin(per_speed))
         zmin, zspeed = float(per_speed[i]), float(vs[i])
-    return RoadHolding(vs, *shown, cpli[0], cpli[1], cplv[0], cplv[1], rms[0], rms[1],
-                       clear[0], clear[1], zmin, zspeed)
+    return RoadHolding(vs, shown[0], shown[1], shown[2], shown[3], cpli[0], cpli[1], cplv[0],
+                       cplv[1], rms[0], rms[1], clear[0], clear[1], zmin, zspeed)
 
 
 def ratio(value: float | None, baseline: float | None) -> float | None:

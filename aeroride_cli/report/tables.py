@@ -328,8 +328,10 @@ def variance_density_table(vd: VarianceDensity, index: IndexResult) -> pd.DataFr
     Returns
     -------
     pandas.DataFrame
-        ``speed_kmh``, ``pitch_moment_var`` [N^2 m^2], ``aerobalance_var`` [-] at every
-        analysis speed (the half-step grid plus the range ends), then flags:
+        ``speed_kmh``, ``pitch_moment_var`` [N^2 m^2], ``aerobalance_var`` [-],
+        ``tyre_load_front_var``, ``tyre_load_rear_var`` [N^2], ``ride_height_front_var``,
+        ``ride_height_rear_var`` [mm^2] at every analysis speed (the half-step grid plus
+        the range ends), then flags:
         ``in_index`` (a speed of the step grid inside the track range that entered the
         PMI), ``valid``, ``unstable``, ``floor_contact``, ``bump_stop_softening``,
         ``converged``, and ``status`` naming the failures (:func:`speed_status`).
@@ -339,6 +341,7 @@ def variance_density_table(vd: VarianceDensity, index: IndexResult) -> pd.DataFr
 
     from aeroride_cli.model.index import range_selection
     from aeroride_cli.model.road import road_class_gd0
+    from aeroride_cli.report import roadholding
 
     gd0 = road_class_gd0(index.road_class)
     valid = np.asarray(vd.valid, dtype=bool)
@@ -347,6 +350,7 @@ def variance_density_table(vd: VarianceDensity, index: IndexResult) -> pd.DataFr
         "speed_kmh": np.round(vd.speed * KMH, 9),
         "pitch_moment_var": np.where(valid, vd.pitch_moment * gd0, np.nan),
         "aerobalance_var": np.where(valid, vd.aerobalance * gd0, np.nan),
+        **roadholding.density_table_columns(vd, gd0, valid),
         "in_index": sel & valid,
         "valid": valid,
         "unstable": np.asarray(vd.unstable, dtype=bool),
@@ -498,7 +502,9 @@ def pmi_dict(index: IndexResult, settings: Settings, *, setup: str | None = None
         ``abi_half_step``, (``baseline``, ``pmi_normalised``, ``abi_normalised``),
         ``unstable_speeds_kmh``, ``floor_contact_speeds_kmh``, ``excluded_speeds``,
         ``damping_crossings_kmh``, ``grid_dependent``, ``warnings``, ``settings``,
-        ``variance_density``.
+        ``variance_density``, then the road-holding metrics of
+        :mod:`aeroride_cli.report.roadholding` (with their ``*_normalised`` ratios when
+        there is a baseline).
     """
     doc: dict[str, Any] = {"car": index.car}
     if setup is not None:
@@ -533,6 +539,9 @@ def pmi_dict(index: IndexResult, settings: Settings, *, setup: str | None = None
                                  strict=True)
         ],
     })
+    from aeroride_cli.report import roadholding
+
+    roadholding.add_to_pmi_doc(doc, index, normalised=baseline is not None)
     return json_safe(doc)  # type: ignore[no-any-return]
 
 
@@ -567,6 +576,9 @@ def pmi_summary_table(doc: Mapping[str, Any]) -> pd.DataFrame:
     row["n_excluded"] = len(doc["excluded_speeds"])
     row["unstable_speeds"] = _unstable_summary(doc)
     row["excluded_speeds"] = _excluded_summary(doc)
+    from aeroride_cli.report import roadholding
+
+    row.update(roadholding.summary_columns(doc))
     return pd.DataFrame([row])
 
 
@@ -595,6 +607,10 @@ def pmi_summary_text(doc: Mapping[str, Any]) -> str:
     if "pmi_normalised" in doc:
         lines += [("PMI / baseline", num(doc["pmi_normalised"])),
                   ("ABI / baseline", num(doc["abi_normalised"]))]
+    if "cpli_front" in doc:
+        from aeroride_cli.report import roadholding
+
+        lines += roadholding.summary_lines(doc)
     lines += [
         ("grid dependent", "yes" if doc["grid_dependent"] else "no"),
         ("unstable speeds", _counted(len(doc["unstable_speeds_kmh"]), _unstable_summary(doc))),
