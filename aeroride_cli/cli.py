@@ -516,7 +516,7 @@ def pmi(
         found += base_found
         inputs.append(base_path)
     outdir = _prepare_out(out, inputs, ["pmi.json", "pmi_variance_density.csv",
-                                        "pmi_variance_density.png"])
+                                        "pmi_variance_density.png", "pmi_road_holding.png"])
 
     from aeroride_cli import analysis
     from aeroride_cli.report import tables
@@ -551,13 +551,15 @@ def pmi(
     for w in doc["warnings"][len(found):]:
         _warn(w)
     if outdir is not None:
-        from aeroride_cli.report import plots
+        from aeroride_cli.report import plots, roadholding_plots
 
         _write_outputs(outdir, {
             "pmi.json": tables.to_json(doc),
             "pmi_variance_density.csv": tables.to_csv(tables.variance_density_table(vd, result)),
             "pmi_variance_density.png":
                 lambda: plots.pmi_variance_density_figure(vd, result, vd_base),
+            "pmi_road_holding.png":
+                lambda: roadholding_plots.road_holding_density_figure(vd, result, vd_base),
         })
     if fmt is OutputFormat.json:
         typer.echo(tables.to_json(doc), nl=False)

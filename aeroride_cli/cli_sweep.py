@@ -55,7 +55,7 @@ ROAD_HOLDING_TABLE_COLUMNS: tuple[str, ...] = (
     "min_clearance_front", "min_clearance_rear", "min_damping_ratio", "rank")
 
 SWEEP_FILES = ("sweep.csv", "sweep.json", "sweep_variance_density.png", "sweep_pmi.png",
-               "sweep_aero.png")
+               "sweep_aero.png", "sweep_pareto.png")
 BATCH_FILES = ("batch.csv", "batch.json", "batch_pmi.png")
 DEFAULT_TRACKS = ("circuit1", "circuit2")
 #: Exit status of an interrupted (Ctrl-C) sweep.
@@ -447,6 +447,11 @@ def _sweep_plots(outdir: "OutDir", result: "CaseResult", run: "SweepRun",
     c._save_figure(outdir, "sweep_pmi.png", lambda: _pmi_chart(
         records, run.tracks, False, f"Normalised PMI - {result.densities[0][1].car}"))
     c._save_figure(outdir, "sweep_aero.png", lambda: sweep_plots.sweep_aero_figure(result))
+    from aeroride_cli.report.roadholding_plots import pareto_figure
+
+    c._save_figure(outdir, "sweep_pareto.png", lambda: pareto_figure(
+        records, [t.name for t in run.tracks],
+        f"PMI against contact-patch-load variation - {result.densities[0][1].car}"))
 
 
 # ---------------------------------------------------------------------------------------

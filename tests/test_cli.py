@@ -374,7 +374,8 @@ def test_pmi_fail_above_gate(runner: CliRunner) -> None:
     (["modes"], ["modes.csv", "modes_frequency_damping.png", "modes_eigenvalues.png"]),
     (["response", "--speed", "150"], ["response.csv", "response_gain.png"]),
     (["pmi", "--baseline", "f3-baseline"],
-     ["pmi.json", "pmi_variance_density.csv", "pmi_variance_density.png"]),
+     ["pmi.json", "pmi_variance_density.csv", "pmi_variance_density.png",
+      "pmi_road_holding.png"]),
 ])
 def test_out_writes_tables_and_plots(runner: CliRunner, tmp_path: Path, args: list[str],
                                      files: list[str]) -> None:

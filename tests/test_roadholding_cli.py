@@ -144,3 +144,18 @@ def test_batch_manifest_gates(tmp_path: Path) -> None:
     m.write_text("cars: [f3-baseline]\ngates: ['cpl_front<=1']\n")
     bad = run("batch", m, "-q")
     assert bad.exit_code == 2 and "gates[0]" in bad.output
+
+
+def test_pareto_front_by_hand() -> None:
+    """Minimising both: (1, 5), (2, 3), (4, 1) are non-dominated; (3, 4) is dominated by
+    (2, 3) and (5, 1) by (4, 1)."""
+    from aeroride_cli.report.roadholding_plots import pareto_front
+
+    pts = [(3.0, 4.0), (1.0, 5.0), (4.0, 1.0), (2.0, 3.0), (5.0, 1.0)]
+    assert [pts[i] for i in pareto_front(pts)] == [(1.0, 5.0), (2.0, 3.0), (4.0, 1.0)]
+
+
+def test_sweep_out_writes_the_pareto_plot(tmp_path: Path) -> None:
+    r = _sweep("--out", tmp_path / "s")
+    assert r.exit_code == 0, r.output
+    assert (tmp_path / "s" / "sweep_pareto.png").stat().st_size > 1000
