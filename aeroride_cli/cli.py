@@ -603,3 +603,7 @@ cli_sweep.register(app)
 from aeroride_cli import cli_paper  # noqa: E402
 
 cli_paper.register(app)
+
+from aeroride_cli import cli_optimise  # noqa: E402
+
+cli_optimise.register(app)

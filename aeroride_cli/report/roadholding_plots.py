@@ -229,6 +229,8 @@ def objective_figure(history: Sequence[Mapping[str, Any]], objective: str, x_key
     if best is not None:
         ax.scatter([best[0]], [best[1]], marker="*", s=180, color="#ff7f0e", edgecolor="k",
                    zorder=4, label="best")
+    ax.set_xscale("log")
+    ax.set_yscale("log")
     ax.set_xlabel(x_key.replace("_", " "))
     ax.set_ylabel(f"objective: {objective} (normalised, mean over tracks)")
     ax.grid(True, alpha=0.3)
