@@ -82,7 +82,7 @@ def baseline_pmi(car: Car, track: Track, settings: Settings) -> float:
 
 def stage_times(car: Car, track: Track, settings: Settings, repeat: int) -> dict[str, float]:
     """Median wall time [s] of each stage of ``analysis.pmi`` (same calls, in order)."""
-    from aeroride_cli.analysis import INDEX_OUTPUTS, analysis_speeds
+    from aeroride_cli.analysis import INDEX_OUTPUTS, ROAD_HOLDING_OUTPUTS, analysis_speeds
     from aeroride_cli.model.modes import eigen, modal_analysis
     from aeroride_cli.model.response import integration_segments, modal_form
     from aeroride_cli.model.response import variance_density as band_integral
@@ -104,8 +104,12 @@ def stage_times(car: Car, track: Track, settings: Settings, repeat: int) -> dict
         timed("mode naming", modal_analysis, full, car.a, car.b, eig)
         form = timed("pole-residue form", modal_form, full.select(INDEX_OUTPUTS), eig)
         timed("integration segments", integration_segments, form, settings.band)
-        timed("frequency integral (incl. segments)", band_integral, form.model, 1.0,
-              settings.band, 1, form)
+        timed("frequency integral (incl. segments), index outputs only", band_integral,
+              form.model, 1.0, settings.band, 1, form)
+        both = timed("pole-residue form, index + road-holding outputs", modal_form,
+                     full.select(INDEX_OUTPUTS + ROAD_HOLDING_OUTPUTS), eig)
+        timed("frequency integral (incl. segments), index + road-holding outputs",
+              band_integral, both.model, 1.0, settings.band, 1, both)
     return {k: statistics.median(v) for k, v in rec.items()}
 
 
