@@ -377,7 +377,7 @@ class Evaluator:
 def optimise(problem: Problem, *, budget: int = 200, seed: int = 0, method: str = "de",
              n_jobs: int = 1, backend: str = "loky", scheduler: str | None = None,
              run: Run | None = None, on_batch: Callable[[Run], None] | None = None,
-             popsize: int | None = None, polish: float = 0.0) -> Run:
+             popsize: int | None = None) -> Run:
     """Minimise the problem's objective within ``budget`` evaluations.
 
     Parameters
@@ -394,9 +394,6 @@ def optimise(problem: Problem, *, budget: int = 200, seed: int = 0, method: str 
     on_batch : callable(run), optional
     popsize : int, optional
         Population of ``de`` (total, not per parameter); default ``max(8, 5 d)``.
-    polish : float
-        Share of the budget ``de`` keeps for a bounded Powell refinement of its best
-        feasible point.
 
     Returns
     -------
@@ -412,21 +409,12 @@ def optimise(problem: Problem, *, budget: int = 200, seed: int = 0, method: str 
     bounds = [(0.0, 1.0)] * d
     if method == "de":
         npop = max(8, 5 * d) if popsize is None else max(5, popsize)
-        local = int(polish * budget)
-        gens = max(0, (budget - local) // npop - 1)
+        gens = max(0, budget // npop - 1)
         init = qmc.LatinHypercube(d, seed=np.random.default_rng(seed)).random(npop)
         differential_evolution(ev, bounds, popsize=npop, init=init, maxiter=gens,
                                rng=np.random.default_rng(seed), polish=False,
                                updating="deferred", workers=ev.map, tol=1e-6, atol=0.0,
                                mutation=(0.5, 1.0), recombination=0.7)
-        if local and run.best is not None:
-            # Refine the best feasible point locally with what is left of the budget.
-            x0 = np.array([(run.best.params[b.name] - b.lo) / (b.hi - b.lo)
-                           for b in problem.bounds])
-            left = budget - len(run.history)
-            if left > 0:
-                minimize(ev, x0, method="Powell", bounds=bounds,
-                         options={"maxfev": left, "xtol": 1e-4, "ftol": 1e-6})
     elif method == "multistart":
         n_starts = max(2, min(8, budget // (15 * d) or 2))
         starts = qmc.LatinHypercube(d, seed=np.random.default_rng(seed)).random(n_starts)

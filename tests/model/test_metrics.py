@@ -177,3 +177,85 @@ def test_normalised_ratios_need_a_positive_baseline() -> None:
     assert ratios["cpl_variation_front_normalised"] == pytest.approx(2.0)
     assert ratios["min_clearance_front_normalised"] == pytest.approx(-4.0 / 6.0)
     assert normalised(base, worse)["min_clearance_front_normalised"] is None
+
+
+def _quad_var(model, i: int, row: int, gd0: float) -> float:  # type: ignore[no-untyped-def]
+    """QUADPACK of ``|H|^2 G_zr`` over 0.1-60 Hz, ``H`` by a dense solve (breakpoints at
+    the damped frequencies)."""
+    from scipy.integrate import quad
+
+    from tests.model.helpers import direct_response
+
+    v = model.speed[i]
+    lam = np.linalg.eigvals(model.A[i])
+    fd = np.unique(np.abs(lam.imag) / (2 * np.pi))
+    points = fd[(fd > 0.1) & (fd < 60.0)]
+
+    def integrand(f: float) -> float:
+        h = direct_response(model, i, f)[row]
+        return float((h.real**2 + h.imag**2) * gd0 * 0.1**2 * v / f**2)
+
+    return float(quad(integrand, 0.1, 60.0, points=points, limit=2000, epsrel=1e-9)[0])
+
+
+@pytest.mark.parametrize("which", ["f3_like", "bundled_stiff_dampers"])
+def test_metrics_equal_an_independent_evaluation(which: str) -> None:
+    """Every metric of a 60-140 km/h range (20 km/h step) against an evaluation that
+    shares only the trim: per speed the variances by QUADPACK of a dense-solve ``H``,
+    mean loads from the tyre deflections, then the trapezoid, square roots and minimum
+    by hand. Two cars the metrics were not tuned on; agreement to 1 % (the tyre-load
+    variation to 1e-3)."""
+    from aeroride_cli.io import load_setup, resolve_setup
+    from aeroride_cli.model.linearise import linearize
+    from aeroride_cli.model.trim import find_operating_point
+
+    if which == "f3_like":
+        car = f3_like()
+    else:
+        from dataclasses import replace
+
+        base = load_setup(resolve_setup(None))
+        car = base.replace(front=replace(base.front, damping=2 * base.front.damping),
+                           rear=replace(base.rear, damping=1.5 * base.rear.damping))
+    track = Track("t", 60 / 3.6, 140 / 3.6, road_class="C")
+    settings = Settings(speed_step=20 / 3.6, max_speed=140 / 3.6)
+    res = analysis.index_from_density(analysis.variance_density(car, settings, (track,)),
+                                      track)
+    rh = res.road_holding
+    assert rh is not None and rh.cpli_front is not None
+    speeds = rh.speed
+    trim = find_operating_point(car, speeds)
+    model = linearize(car, trim)
+    gd0 = road_class_gd0("C")
+    rows = {k: model.output_index(k) for k in ("tyre_load_front", "tyre_load_rear",
+                                                "ride_height_front", "ride_height_rear")}
+    var = {k: np.array([_quad_var(model, i, r, gd0) for i in range(speeds.size)])
+           for k, r in rows.items()}
+    w_f = G * (car.sprung_mass * car.b / car.wheelbase + car.front.unsprung_mass)
+    w_r = G * (car.sprung_mass * car.a / car.wheelbase + car.rear.unsprung_mass)
+    load_f = w_f + car.front.tyre_rate * trim.tyre_deflection_front
+    load_r = w_r + car.rear.tyre_rate * trim.tyre_deflection_rear
+    span = track.speed_max - track.speed_min
+
+    def trap(y: np.ndarray) -> float:
+        return float(np.sum((y[1:] + y[:-1]) / 2 * np.diff(speeds)))
+
+    assert rh.cpli_front == pytest.approx(trap(var["tyre_load_front"]), rel=1e-3)
+    assert rh.cpli_rear == pytest.approx(trap(var["tyre_load_rear"]), rel=1e-3)
+    assert rh.cpl_variation_front == pytest.approx(
+        np.sqrt(trap(var["tyre_load_front"] / load_f**2) / span), rel=1e-3)
+    assert rh.cpl_variation_rear == pytest.approx(
+        np.sqrt(trap(var["tyre_load_rear"] / load_r**2) / span), rel=1e-3)
+    assert rh.ride_height_rms_front == pytest.approx(
+        np.sqrt(trap(var["ride_height_front"]) / span), rel=1e-2)
+    assert rh.ride_height_rms_rear == pytest.approx(
+        np.sqrt(trap(var["ride_height_rear"]) / span), rel=1e-2)
+    assert rh.min_clearance_front == pytest.approx(
+        np.min(trim.ride_height_front - 3 * np.sqrt(var["ride_height_front"])), rel=1e-2)
+    assert rh.min_clearance_rear == pytest.approx(
+        np.min(trim.ride_height_rear - 3 * np.sqrt(var["ride_height_rear"])), rel=1e-2)
+    zeta = []
+    for i in range(speeds.size):
+        lam = np.linalg.eigvals(model.A[i])
+        zeta.append(np.min(-lam.real / np.abs(lam)))
+    assert rh.min_damping_ratio == pytest.approx(min(zeta), rel=1e-6)
