@@ -159,3 +159,23 @@ def test_sweep_out_writes_the_pareto_plot(tmp_path: Path) -> None:
     r = _sweep("--out", tmp_path / "s")
     assert r.exit_code == 0, r.output
     assert (tmp_path / "s" / "sweep_pareto.png").stat().st_size > 1000
+
+
+def test_incomplete_row_has_null_metrics_and_no_rank() -> None:
+    """A 3 mm front ride height touches the floor at 80-216 km/h: its (partial) PMI is
+    far below the baseline's, but it is not ranked and every road-holding metric and
+    ratio is null; the complete rows are ranked 1 and 2."""
+    r = run("sweep", "--param", "front_ride_height", "--values", "3", "--track", "circuit1",
+            *FAST, "-j", "1", "-q", "-f", "json")
+    assert r.exit_code == 0, r.output
+    rows = json.loads(r.stdout)["rows"]
+    bad = [x for x in rows if x["excluded_speeds"]]
+    good = [x for x in rows if not x["excluded_speeds"]]
+    assert len(bad) == 1 and "floor contact" in bad[0]["excluded_speeds"]
+    assert bad[0]["pmi"] < min(x["pmi"] for x in good)
+    assert bad[0]["rank"] is None
+    for k in METRIC_KEYS:
+        assert bad[0][k] is None, k
+        if k != "min_damping_speed_kmh":
+            assert bad[0][f"{k}_normalised"] is None, k
+    assert sorted(x["rank"] for x in good) == [1]
