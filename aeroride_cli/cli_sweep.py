@@ -528,7 +528,7 @@ def register(app: typer.Typer) -> None:
         fresh: fresh_opt = False,
         fail_above: fail_opt = None,
         rank_by: rank_opt = "pmi",
-        gate: gate_opt = None,
+        conditions: gate_opt = None,
         plots: plots_opt = True,
         fmt: c.FormatOpt = c.OutputFormat.table,
         out: c.OutOpt = None,
@@ -550,7 +550,7 @@ def register(app: typer.Typer) -> None:
         engine = _engine(jobs, backend, scheduler)
         _check_gate(fail_above)
         rank_by = _rank_option(rank_by)
-        gates = _gate_options(gate)
+        gates = _gate_options(conditions)
         if preset is not None and param:
             raise InputError("give either --preset or --param, not both", key="--preset")
         if preset is None and values and not param:
@@ -619,7 +619,7 @@ def register(app: typer.Typer) -> None:
             help="Batch manifest: cars x tracks x sweeps (see docs/sweep.md).")],
         fail_above: fail_opt = None,
         rank_by: rank_opt = "pmi",
-        gate: gate_opt = None,
+        conditions: gate_opt = None,
         jobs: jobs_opt = 0,
         backend: backend_opt = None,
         scheduler: scheduler_opt = None,
@@ -652,14 +652,14 @@ def register(app: typer.Typer) -> None:
         _check_gate(fail_above)
         rank_by = _rank_option(rank_by)
         m = load_manifest(manifest)
-        gates = [*m.gates, *_gate_options(gate)]
+        gates = [*m.gates, *_gate_options(conditions)]
         ms = m.settings
         settings = c._settings(
             speed_step if speed_step is not None else ms.get("speed_step", 2.5),
             max_speed if max_speed is not None else ms.get("max_speed", 235.0),
             band if band is not None else ms.get("band", (0.1, 60.0)),
             road_class if road_class is not None else ms.get("road_class"))
-        gate_limit = fail_above if fail_above is not None else m.fail_above
+        gate = fail_above if fail_above is not None else m.fail_above
         cases, tracks = manifest_cases(m)
         inputs = [m.path, *m.tracks, *(p for _, p in m.cars)]
         if m.baseline is not None:
@@ -682,7 +682,7 @@ def register(app: typer.Typer) -> None:
                 "baseline": str(m.baseline) if m.baseline is not None else None,
                 "tracks": _tracks_doc(tracks, m.tracks),
                 "settings": tables.settings_dict(settings),
-                "fail_above": gate_limit,
+                "fail_above": gate,
                 "rank_by": rank_by,
                 "gates": [g.text for g in gates],
                 "points": {"total": run.stats.total, "computed": run.stats.computed,
@@ -700,6 +700,6 @@ def register(app: typer.Typer) -> None:
         _emit(fmt, records, columns, _speed_text(run), doc, _table_columns(columns, rank_by))
         if not quiet:
             c._report_written(outdir)
-        _gate(records, gate_limit, with_case=True)
+        _gate(records, gate, with_case=True)
         check_gates(records, gates, with_case=True)
         _require_some_pmi(records)
