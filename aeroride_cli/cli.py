@@ -538,7 +538,7 @@ def pmi(
         found += base_found
         inputs.append(base_path)
     outdir = _prepare_out(out, inputs, ["pmi.json", "pmi_variance_density.csv",
-                                        "pmi_variance_density.png"]
+                                        "pmi_variance_density.png", "pmi_road_holding.png"]
                           + (["pmi_time_at_speed.png"] if track_.speed_trace else []))
 
     from aeroride_cli import analysis
@@ -582,13 +582,15 @@ def pmi(
     for w in doc["warnings"][len(found):]:
         _warn(w)
     if outdir is not None:
-        from aeroride_cli.report import plots
+        from aeroride_cli.report import plots, roadholding_plots
 
         files: dict[str, Any] = {
             "pmi.json": tables.to_json(doc),
             "pmi_variance_density.csv": tables.to_csv(tables.variance_density_table(vd, result)),
             "pmi_variance_density.png":
                 lambda: plots.pmi_variance_density_figure(vd, result, vd_base),
+            "pmi_road_holding.png":
+                lambda: roadholding_plots.road_holding_density_figure(vd, result, vd_base),
         }
         if weighted is not None:
             from aeroride_cli.report.trace_plots import time_at_speed_figure
@@ -701,3 +703,7 @@ cli_rig.register(app)
 from aeroride_cli import cli_fit  # noqa: E402
 
 cli_fit.register(app)
+
+from aeroride_cli import cli_optimise  # noqa: E402
+
+cli_optimise.register(app)

@@ -295,7 +295,9 @@ def test_pmi_json_keys(runner: CliRunner) -> None:
     assert doc["road_class"] == "C"
     assert doc["pmi"] > 0 and doc["abi"] > 0 and doc["pmi_half_step"] > 0
     vd = doc["variance_density"]
-    assert set(vd[0]) == {"speed_kmh", "pitch_moment_var", "aerobalance_var"}
+    assert set(vd[0]) == {"speed_kmh", "pitch_moment_var", "aerobalance_var",
+                          "tyre_load_front_var", "tyre_load_rear_var",
+                          "ride_height_front_var", "ride_height_rear_var"}
     assert vd[0]["speed_kmh"] == 56.0 and vd[-1]["speed_kmh"] == 216.0
     assert isinstance(doc["grid_dependent"], bool)
     assert isinstance(doc["warnings"], list)
@@ -372,7 +374,8 @@ def test_pmi_fail_above_gate(runner: CliRunner) -> None:
     (["modes"], ["modes.csv", "modes_frequency_damping.png", "modes_eigenvalues.png"]),
     (["response", "--speed", "150"], ["response.csv", "response_gain.png"]),
     (["pmi", "--baseline", "f3-baseline"],
-     ["pmi.json", "pmi_variance_density.csv", "pmi_variance_density.png"]),
+     ["pmi.json", "pmi_variance_density.csv", "pmi_variance_density.png",
+      "pmi_road_holding.png"]),
 ])
 def test_out_writes_tables_and_plots(runner: CliRunner, tmp_path: Path, args: list[str],
                                      files: list[str]) -> None:

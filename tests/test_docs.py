@@ -10,6 +10,7 @@ doc refers to must exist in the project.
 
 from __future__ import annotations
 
+import fnmatch
 import json
 import re
 from collections.abc import Iterator
@@ -253,6 +254,13 @@ def test_max_speed_is_documented_as_the_grid_top(commands: dict[str, set[str]]) 
 # columns and JSON keys
 
 
+def _is_produced(name: str, found: set[str]) -> bool:
+    """A documented name is produced; a pattern (``*_normalised``) matches some name."""
+    if "*" in name:
+        return bool(fnmatch.filter(found, name))
+    return name in found
+
+
 def test_every_documented_column_is_produced(produced: dict[str, set[str]]) -> None:
     missing = []
     checked = 0
@@ -266,7 +274,7 @@ def test_every_documented_column_is_produced(produced: dict[str, set[str]]) -> N
             names += re.findall(r"`([a-z_]+)`", csv_line.group(1))
         for name in names:
             checked += 1
-            if name not in produced[cmd]:
+            if not _is_produced(name, produced[cmd]):
                 missing.append(f"{cmd}: {name}")
     assert checked > 60
     assert not missing, missing
@@ -276,7 +284,7 @@ def test_sweep_columns_are_produced(produced: dict[str, set[str]]) -> None:
     body = dict(sections(ROOT / "docs" / "sweep.md"))["## Output"]
     names = first_cells(body, "column")
     assert len(names) >= 10
-    missing = [n for n in names if n not in produced["sweep"]]
+    missing = [n for n in names if not _is_produced(n, produced["sweep"])]
     assert not missing, missing
 
 
