@@ -601,3 +601,7 @@ cli_sweep.register(app)
 from aeroride_cli import cli_paper  # noqa: E402
 
 cli_paper.register(app)
+
+from aeroride_cli import cli_simulate  # noqa: E402
+
+cli_simulate.register(app)
