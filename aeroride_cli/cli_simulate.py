@@ -49,6 +49,7 @@ def register(app: typer.Typer) -> None:
 
         One row per output: simulated_var, linear_var (band prediction), ratio,
         realisation_var (linear model on the same road), realisation_ratio,
+        gaussian_rel_std (the scatter a random-amplitude road would add),
         simulated_mean, trim_value. JSON adds bump_stop_contact_fraction,
         tyre_lift_fraction and floor_strike_fraction. --road-class default C.
         """

@@ -7,8 +7,10 @@ prediction over the same band.
 
 Road
     A sum of cosines ``z_rf(t) = sum_k A_k cos(2 pi f_k t + phi_k)`` on the lines
-    ``f_k = k / T`` inside the band (``T`` the recorded duration), amplitudes
-    ``A_k = sqrt(2 G_zr(f_k) / T)`` from the temporal PSD and phases uniform in
+    ``f_k = k / T`` (``T`` the recorded duration) whose cells ``f_k +/- 1/(2T)`` meet the
+    band, amplitudes ``A_k^2 / 2`` = the integral of the temporal PSD
+    ``G_zr(f) = G_d(n0) n0^2 V / f^2`` over the cell (clipped to the band, so the road's
+    variance is the band's exactly) and phases uniform in
     ``[0, 2 pi)`` from a seeded :class:`numpy.random.Generator`. The rear input is the
     same road delayed by ``tau = L / V``. The realisation is periodic with period ``T``,
     so over the recorded window the cross terms of different lines vanish exactly: a
@@ -45,7 +47,7 @@ from numpy.typing import NDArray
 from aeroride_cli.model import halfcar
 from aeroride_cli.model.car import Car
 from aeroride_cli.model.linearise import OUTPUTS, LinearModel, linearize
-from aeroride_cli.model.road import temporal_psd
+from aeroride_cli.model.road import N0
 from aeroride_cli.model.suspension import wheel_rate
 from aeroride_cli.model.trim import TrimResult, find_operating_point
 
@@ -86,7 +88,8 @@ class RoadRealisation:
     Attributes
     ----------
     frequency : (m,) line frequencies ``k / period``. [Hz]
-    amplitude : (m,) cosine amplitudes ``sqrt(2 G_zr(f_k) / period)``. [m]
+    amplitude : (m,) cosine amplitudes, ``A_k^2 / 2`` the PSD integral over the line's
+        cell. [m]
     phase : (m,) phases, uniform in ``[0, 2 pi)``. [rad]
     period : the realisation's period, the recorded duration. [s]
     delay : rear input delay ``L / V``. [s]
@@ -148,10 +151,14 @@ def road_realisation(speed: float, gd0: float, band: tuple[float, float], durati
         [m]
     """
     df = 1.0 / duration
-    k = np.arange(math.ceil(band[0] / df - 1e-9), math.floor(band[1] / df + 1e-9) + 1)
-    k = k[k > 0]
+    f1, f2 = band
+    k = np.arange(max(1, math.floor(f1 / df + 0.5)), math.floor(f2 / df + 0.5) + 1)
     f = k.astype(np.float64) * df
-    amp = np.sqrt(2.0 * temporal_psd(f, speed, gd0) * df)
+    lo = np.maximum(f - 0.5 * df, f1)
+    hi = np.minimum(f + 0.5 * df, f2)
+    keep = hi > lo
+    f, lo, hi = f[keep], lo[keep], hi[keep]
+    amp = np.sqrt(2.0 * gd0 * N0**2 * speed * (1.0 / lo - 1.0 / hi))   # w = 2, cell integral
     phase = np.random.default_rng(seed).uniform(0.0, 2 * np.pi, f.size)
     return RoadRealisation(f, amp, phase, float(duration), wheelbase / speed)
 
@@ -308,9 +315,9 @@ def kernel_error(kernel: Kernel | HalfcarKernel, car: Car, speed: float, x0: Flo
         r, g = np.array(ref, dtype=float), np.array(got, dtype=float)
         if np.any(np.isnan(r) != np.isnan(g)):
             return float("inf")
-        size = np.nanmax(np.abs(r), axis=0)
+        size = np.max(np.nan_to_num(np.abs(r)), axis=0)
         size = np.where(size > 0, size, 1.0)
-        err = max(err, float(np.nanmax(np.abs(g - r) / size)))
+        err = max(err, float(np.max(np.nan_to_num(np.abs(g - r)) / size)))
     return err
 
 
@@ -463,7 +470,8 @@ class SimulationResult:
     line_var_simulated, line_var_linear : (m, p) per-line variance of the nonlinear
         record (its DFT at the road lines) and of the linear model.
     bump_engaged_at_trim : (2,) bool, front, rear.
-    bump_contact : (N, 2) bool, a bump stop engaged.
+    bump_contact : (N, 2) bool, a bump stop engaged (spring compression beyond the gap;
+        an axle whose bump-stop coefficients are all zero has none).
     unstable : the trim's linear model has a growing mode.
     method : ``"rk4"`` (fast kernel) or ``"rk4-halfcar"`` (halfcar's functions).
     """
@@ -506,6 +514,17 @@ class SimulationResult:
         with np.errstate(divide="ignore", invalid="ignore"):
             return np.where(self.realisation_var > 0,
                             self.simulated_var / self.realisation_var, np.nan)
+
+    @property
+    def gaussian_rel_std(self) -> FloatArray:
+        """Relative standard deviation a variance estimate of this duration would have on
+        a Gaussian road (random amplitudes) with the same spectrum,
+        ``1 / sqrt(B_eff T) = sqrt(sum v_k^2) / sum v_k`` over the linear line variances
+        ``v_k`` (``B_eff = (integral S)^2 / integral S^2``). This run's amplitudes are fixed,
+        so its linear variance has no such scatter."""
+        v = self.line_var_linear
+        with np.errstate(divide="ignore", invalid="ignore"):
+            return np.sqrt(np.sum(v * v, axis=0)) / np.sum(v, axis=0)
 
     @property
     def bump_stop_contact_fraction(self) -> float:
@@ -638,9 +657,9 @@ def simulate(car: Car, speed: float, gd0: float, duration: float = 60.0, seed: i
     travel = np.column_stack([xf, xr])
     gaps = np.array([car.front.bump_gap * car.front.motion_ratio,
                      car.rear.bump_gap * car.rear.motion_ratio])
-    contact = travel / np.array([car.front.motion_ratio, car.rear.motion_ratio]) > np.array(
-        [car.front.bump_gap, car.rear.bump_gap])
-    at_trim = np.array([trim.travel_front[0], trim.travel_rear[0]]) > gaps
+    fitted = np.array([any(c != 0 for c in ax.bump_coefficients) for ax in (car.front, car.rear)])
+    contact = (travel > gaps) & fitted
+    at_trim = (np.array([trim.travel_front[0], trim.travel_rear[0]]) > gaps) & fitted
     static = GRAVITY * np.array([car.sprung_mass * car.b / car.wheelbase
                                  + car.front.unsprung_mass,
                                  car.sprung_mass * car.a / car.wheelbase

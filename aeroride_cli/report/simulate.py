@@ -46,7 +46,7 @@ OUTPUT_EDGE: dict[str, tuple[str, float, str]] = {
 #: Columns of the table (one row per output).
 SIMULATE_COLUMNS: tuple[str, ...] = (
     "output", "unit", "simulated_var", "linear_var", "ratio", "realisation_var",
-    "realisation_ratio", "simulated_mean", "trim_value",
+    "realisation_ratio", "gaussian_rel_std", "simulated_mean", "trim_value",
 )
 
 #: Files of ``--out``.
@@ -64,7 +64,7 @@ def simulate_table(result: SimulationResult) -> pd.DataFrame:
     import pandas as pd
 
     rows = []
-    ratio, rratio = result.ratio, result.realisation_ratio
+    ratio, rratio, grel = result.ratio, result.realisation_ratio, result.gaussian_rel_std
     for i, name in enumerate(result.outputs):
         unit, f, _ = _edge(name)
         rows.append({
@@ -74,6 +74,7 @@ def simulate_table(result: SimulationResult) -> pd.DataFrame:
             "ratio": ratio[i],
             "realisation_var": result.realisation_var[i] * f * f,
             "realisation_ratio": rratio[i],
+            "gaussian_rel_std": grel[i],
             "simulated_mean": result.simulated_mean[i] * f,
             "trim_value": result.trim_value[i] * f,
         })
