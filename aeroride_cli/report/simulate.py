@@ -210,7 +210,7 @@ def cumulative_variance_plot(result: SimulationResult, output: str, ax: Axes | N
     ax.axhline(result.simulated_var[i] * f * f, color="C0", lw=0.8, ls=":",
                label="nonlinear, all frequencies")
     sq = f"{unit}^2" if unit != "-" else "-"
-    ax.set_ylabel(f"{output.replace('_', ' ')} var. [{sq}]")
+    ax.set_ylabel(f"{output.replace('_', ' ')}\n[{sq}]", fontsize="small")
     ax.grid(True, which="both", alpha=0.3)
     return ax
 
