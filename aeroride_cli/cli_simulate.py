@@ -36,10 +36,14 @@ def register(app: typer.Typer) -> None:
         duration: Annotated[float, typer.Option(
             "--duration", metavar="S",
             help="Recorded duration [s], after the settling time.")] = 60.0,
-        road_class: c.RoadClassOpt = None,  # type: ignore[valid-type]
+        road_class: Annotated[str | None, typer.Option(
+            "--road-class", metavar="A..H", show_default=False,
+            help="ISO 8608 road class (default C).")] = None,
         seed: Annotated[int, typer.Option(
             "--seed", metavar="N", help="Seed of the road realisation.")] = 0,
-        band: c.BandOpt = (0.1, 60.0),  # type: ignore[valid-type]
+        band: Annotated[tuple[float, float], typer.Option(
+            "--band", metavar="F1 F2",
+            help="Frequency band of the road and the linear prediction [Hz].")] = (0.1, 60.0),
         fmt: c.FormatOpt = c.OutputFormat.table,  # type: ignore[valid-type]
         out: c.OutOpt = None,  # type: ignore[valid-type]
     ) -> None:

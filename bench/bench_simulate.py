@@ -92,8 +92,11 @@ class Setup:
             out.append(np.resize(np.fft.irfft(spec, n=per), 2 * n_steps + 1))
         return out[0], out[1]
 
-    def outputs(self, states: np.ndarray, t: np.ndarray) -> np.ndarray:
-        zf, zr = self.road.front(t), self.road.rear(t)
+    def outputs(self, states: np.ndarray) -> np.ndarray:
+        """Outputs (n_rec, p) of record states, the road from the step grid."""
+        zf, zr = self.road_grid(self.h)
+        zf = zf[2 * self.n_set:2 * (self.n_set + self.n_rec):2]
+        zr = zr[2 * self.n_set:2 * (self.n_set + self.n_rec):2]
         cols = [states[:, i] for i in range(8)]
         return np.column_stack(self.kernel.outputs(*cols, zf, zr))
 
@@ -173,7 +176,7 @@ def main() -> None:
     t = time.perf_counter()
     ref_states = run_rk4(su, su.kernel.derivative, su.h / 4)
     t_ref = time.perf_counter() - t
-    ref = su.outputs(ref_states, su.t_rec)
+    ref = su.outputs(ref_states)
     ref_var = ref.var(axis=0)
 
     rows: list[tuple[str, float, int, np.ndarray]] = []
@@ -182,7 +185,7 @@ def main() -> None:
         t0 = time.perf_counter()
         states, nfev = fn()
         dt = time.perf_counter() - t0
-        rows.append((name, dt, nfev, su.outputs(states, su.t_rec)))
+        rows.append((name, dt, nfev, su.outputs(states)))
 
     steps = su.n_set + su.n_rec
     record("rk4 (fast kernel)", lambda: (run_rk4(su, su.kernel.derivative, su.h), 4 * steps))
