@@ -155,6 +155,8 @@ def main() -> None:
     ap.add_argument("--road-class", default="A")
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--skip-baseline", action="store_true")
+    ap.add_argument("--repeat", type=int, default=3,
+                    help="runs of each method but the baseline (median wall time)")
     args = ap.parse_args()
 
     car = load_setup(args.setup)
@@ -165,12 +167,16 @@ def main() -> None:
     print(f"car: {car.name} ({args.setup}); {args.speed:g} km/h, class {args.road_class}, "
           f"{args.duration:g} s recorded, seed {args.seed}")
 
-    t = time.perf_counter()
-    full = S.simulate(car, v, gd0, duration=args.duration, seed=args.seed)
-    t_full = time.perf_counter() - t
+    t_runs = []
+    for _ in range(max(1, args.repeat)):
+        t = time.perf_counter()
+        full = S.simulate(car, v, gd0, duration=args.duration, seed=args.seed)
+        t_runs.append(time.perf_counter() - t)
+    t_full = float(np.median(t_runs))
     print(f"S.simulate end to end (trim, linear model, kernel check, RK4, outputs, band "
-          f"integral): {t_full:.2f} s; step {full.step * 1e3:.3f} ms, settle "
-          f"{full.settle:.2f} s, method {full.method}")
+          f"integral): {t_full:.2f} s (median of {len(t_runs)}; {min(t_runs):.2f}-"
+          f"{max(t_runs):.2f} s); step {full.step * 1e3:.3f} ms, settle {full.settle:.2f} s, "
+          f"method {full.method}")
 
     su = Setup(car, v, gd0, args.duration, args.seed, (0.1, 60.0))
     t = time.perf_counter()
@@ -181,22 +187,27 @@ def main() -> None:
 
     rows: list[tuple[str, float, int, np.ndarray]] = []
 
-    def record(name: str, fn: Callable[[], tuple[np.ndarray, int]]) -> None:
-        t0 = time.perf_counter()
-        states, nfev = fn()
-        dt = time.perf_counter() - t0
-        rows.append((name, dt, nfev, su.outputs(states)))
+    def record(name: str, fn: Callable[[], tuple[np.ndarray, int]], repeat: int) -> None:
+        times = []
+        for _ in range(repeat):
+            t0 = time.perf_counter()
+            states, nfev = fn()
+            times.append(time.perf_counter() - t0)
+        rows.append((name, float(np.median(times)), nfev, su.outputs(states)))
 
     steps = su.n_set + su.n_rec
-    record("rk4 (fast kernel)", lambda: (run_rk4(su, su.kernel.derivative, su.h), 4 * steps))
+    rep = max(1, args.repeat)
+    record("rk4 (fast kernel)", lambda: (run_rk4(su, su.kernel.derivative, su.h), 4 * steps),
+           rep)
     hk = S.HalfcarKernel(car, v)
-    record("rk4 (halfcar functions)", lambda: (run_rk4(su, hk.derivative, su.h), 4 * steps))
+    record("rk4 (halfcar functions)", lambda: (run_rk4(su, hk.derivative, su.h), 4 * steps),
+           1)
     for method in ("RK45", "DOP853", "LSODA"):
         record(f"solve_ivp {method} (fast kernel)",
-               lambda m=method: run_ivp(su, m, "kernel", 1e-6))  # type: ignore[misc]
+               lambda m=method: run_ivp(su, m, "kernel", 1e-6), rep)  # type: ignore[misc]
     if not args.skip_baseline:
         record("baseline: solve_ivp RK45 on halfcar + np.interp",
-               lambda: run_ivp(su, "RK45", "halfcar", 1e-6))
+               lambda: run_ivp(su, "RK45", "halfcar", 1e-6), 1)
 
     print(f"reference: RK4 at h/4 = {su.h / 4 * 1e3:.3f} ms, {t_ref:.2f} s")
     base_t = rows[-1][1] if not args.skip_baseline else float("nan")
@@ -204,10 +215,12 @@ def main() -> None:
           f"{'max ride-h err mm':>18} {'baseline/it':>11}")
     for name, dt, nfev, out in rows:
         ok = np.isfinite(ref_var) & (ref_var > 0)
-        var_err = np.max(np.abs(out.var(axis=0)[ok] / ref_var[ok] - 1))
+        rel = np.abs(out.var(axis=0)[ok] / ref_var[ok] - 1)
+        var_err = np.max(rel)
+        worst = np.array(OUTPUTS)[ok][int(np.argmax(rel))]
         rh_err = np.max(np.abs(out[:, RH] - ref[:, RH])) * 1e3
         print(f"{name:<50} {dt:7.2f} {nfev:10d} {var_err:12.2e} {rh_err:18.2e} "
-              f"{base_t / dt:11.1f}")
+              f"{base_t / dt:11.1f}  (worst variance: {worst})")
     sys.exit(0)
 
 

@@ -194,6 +194,7 @@ class Kernel:
         self.road = 1.0 if car.aero.ride_height_reference == "road" else 0.0
         self.slope = self.road if ground_slope else 0.0
         self.lv = self.L / self.speed
+        self.h0f, self.h0r = car.ride_height_front, car.ride_height_rear
         ae = car.aero
         self.qs = 0.5 * ae.air_density * self.speed**2 * ae.reference_area
         self.cz = (ae.cz.c0, ae.cz.hf, ae.cz.hr, ae.cz.hf2, ae.cz.hr2, ae.cz.hfhr)
@@ -230,12 +231,30 @@ class Kernel:
 
     def derivative(self, *args: float) -> tuple[float, ...]:
         """``dx/dt`` of ``(z_s, theta, z_uf, z_ur, z_s', theta', z_uf', z_ur', z_rf, z_rr)``
-        (model-spec section 3), as halfcar.state_derivative."""
+        (model-spec section 3), as halfcar.state_derivative (the wheel force and the maps
+        of :meth:`_wheel` and :meth:`_maps` written out: this runs four times a step)."""
         zs, th, zuf, zur, vs, om, vuf, vur, zrf, zrr = args
         a, b = self.a, self.b
-        f_sf = self._wheel(zuf - zs - a * th, 0) + self.cf * (vuf - vs - a * om)
-        f_sr = self._wheel(zur - zs + b * th, 1) + self.cr * (vur - vs + b * om)
-        _, _, cz, sec = self._maps(zs, th, vs, om, zrf, zrr)
+        (fsc, fim, fk, fgap, fa1, fa2, fa3, fa4), (rsc, rim, rk, rgap, ra1, ra2, ra3, ra4) = \
+            self.axles
+        sf = (zuf - zs - a * th) * fim
+        e = sf - fgap
+        e = e * (e > 0)
+        f_sf = fsc * (fk * sf + e * (fa1 + e * (fa2 + e * (fa3 + e * fa4)))) \
+            + self.cf * (vuf - vs - a * om)
+        sr = (zur - zs + b * th) * rim
+        e = sr - rgap
+        e = e * (e > 0)
+        f_sr = rsc * (rk * sr + e * (ra1 + e * (ra2 + e * (ra3 + e * ra4)))) \
+            + self.cr * (vur - vs + b * om)
+        hf = self.h0f + zs + a * th - self.road * zrf
+        he = (self.h0r + zs - b * th - self.road * zrr + self.lv * (vs - self.L * om)
+              - self.slope * (zrf - zrr))
+        m3, m4, m5 = hf * hf, he * he, hf * he
+        c0, c1, c2, c3, c4, c5 = self.cz
+        cz = c0 + c1 * hf + c2 * he + c3 * m3 + c4 * m4 + c5 * m5
+        d0, d1, d2, d3, d4, d5 = self.c2
+        sec = d0 + d1 * hf + d2 * he + d3 * m3 + d4 * m4 + d5 * m5
         cm = sec if self.is_cm else (sec - 1.0) * cz
         f_af = self.qs * (cz + cm)
         f_ar = -self.qs * cm
@@ -358,20 +377,33 @@ def rk4(derivative: Derivative, x0: Sequence[float], road_front: Sequence[float]
     """
     out = np.full((n_steps + 1, 8), np.nan)
     rows: list[Sequence[float]] = [tuple(x0)]
-    x = list(x0)
+    a0, a1, a2, a3, a4, a5, a6, a7 = x0
     hh, h6 = 0.5 * h, h / 6.0
     zf, zr = road_front, road_rear
     d = derivative
     start = 0
-    for n in range(n_steps):
+    for n in range(n_steps):   # unrolled over the 8 states: a third faster than lists
         j = 2 * n
-        k1 = d(*x, zf[j], zr[j])
-        k2 = d(*[xi + hh * ki for xi, ki in zip(x, k1, strict=True)], zf[j + 1], zr[j + 1])
-        k3 = d(*[xi + hh * ki for xi, ki in zip(x, k2, strict=True)], zf[j + 1], zr[j + 1])
-        k4 = d(*[xi + h * ki for xi, ki in zip(x, k3, strict=True)], zf[j + 2], zr[j + 2])
-        x = [xi + h6 * (p + 2.0 * q + 2.0 * r + s)
-             for xi, p, q, r, s in zip(x, k1, k2, k3, k4, strict=True)]
-        rows.append(x)
+        fm, rm = zf[j + 1], zr[j + 1]
+        p0, p1, p2, p3, p4, p5, p6, p7 = d(a0, a1, a2, a3, a4, a5, a6, a7, zf[j], zr[j])
+        q0, q1, q2, q3, q4, q5, q6, q7 = d(
+            a0 + hh * p0, a1 + hh * p1, a2 + hh * p2, a3 + hh * p3,
+            a4 + hh * p4, a5 + hh * p5, a6 + hh * p6, a7 + hh * p7, fm, rm)
+        r0, r1, r2, r3, r4, r5, r6, r7 = d(
+            a0 + hh * q0, a1 + hh * q1, a2 + hh * q2, a3 + hh * q3,
+            a4 + hh * q4, a5 + hh * q5, a6 + hh * q6, a7 + hh * q7, fm, rm)
+        s0, s1, s2, s3, s4, s5, s6, s7 = d(
+            a0 + h * r0, a1 + h * r1, a2 + h * r2, a3 + h * r3,
+            a4 + h * r4, a5 + h * r5, a6 + h * r6, a7 + h * r7, zf[j + 2], zr[j + 2])
+        a0 += h6 * (p0 + 2.0 * (q0 + r0) + s0)
+        a1 += h6 * (p1 + 2.0 * (q1 + r1) + s1)
+        a2 += h6 * (p2 + 2.0 * (q2 + r2) + s2)
+        a3 += h6 * (p3 + 2.0 * (q3 + r3) + s3)
+        a4 += h6 * (p4 + 2.0 * (q4 + r4) + s4)
+        a5 += h6 * (p5 + 2.0 * (q5 + r5) + s5)
+        a6 += h6 * (p6 + 2.0 * (q6 + r6) + s6)
+        a7 += h6 * (p7 + 2.0 * (q7 + r7) + s7)
+        rows.append((a0, a1, a2, a3, a4, a5, a6, a7))
         if n % 2048 == 2047 or n == n_steps - 1:
             block = np.array(rows, dtype=float)
             out[start:start + len(rows)] = block
