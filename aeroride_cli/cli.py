@@ -707,3 +707,7 @@ cli_fit.register(app)
 from aeroride_cli import cli_optimise  # noqa: E402
 
 cli_optimise.register(app)
+
+from aeroride_cli import cli_simulate  # noqa: E402
+
+cli_simulate.register(app)
