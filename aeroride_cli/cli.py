@@ -183,15 +183,28 @@ def _settings(speed_step: float, max_speed: float, band: Sequence[float],
         raise InputError(f"too small: {top:g} km/h in steps of {step:g} km/h gives "
                          f"{top / step:.0f} speeds (at most {MAX_GRID_SPEEDS})",
                          key="--speed-step")
-    f1, f2 = (float(x) for x in band)
-    if not (math.isfinite(f1) and math.isfinite(f2)) or f1 <= 0:
-        raise InputError(f"frequencies must be positive and finite [Hz], got {f1:g} {f2:g}",
-                         key="--band")
-    if f1 >= f2:
-        raise InputError(f"the lower frequency must be below the upper one, got {f1:g} {f2:g}",
-                         key="--band")
+    f1, f2 = _band(band, "--band")
     return Settings(speed_step=step / KMH, max_speed=top / KMH, band=(f1, f2),
                     road_class=_road_class(road_class))
+
+
+def _band(band: Sequence[float], key: str) -> tuple[float, float]:
+    """A checked frequency band ``(f1, f2)`` within :data:`BAND_LIMITS`. [Hz]"""
+    from aeroride_cli.model.response import BAND_LIMITS
+
+    f1, f2 = (float(x) for x in band)
+    lo, hi = BAND_LIMITS
+    if not (math.isfinite(f1) and math.isfinite(f2)) or f1 <= 0:
+        raise InputError(f"frequencies must be positive and finite [Hz], got {f1:g} {f2:g}",
+                         key=key)
+    if f1 >= f2:
+        raise InputError(f"the lower frequency must be below the upper one, got {f1:g} {f2:g}",
+                         key=key)
+    if f1 < lo or f2 > hi:
+        raise InputError(f"the band must lie within {lo:g}-{hi:g} Hz (beyond it the point-contact "
+                         f"tyre and the ISO 8608 road do not hold), got {f1:g} {f2:g}",
+                         key=key)
+    return f1, f2
 
 
 def _road_class(value: str | None) -> str | None:

@@ -63,6 +63,7 @@ from aeroride_cli.analysis import (
 )
 from aeroride_cli.errors import ComputationError, InputError
 from aeroride_cli.model.car import Car, Settings, Track
+from aeroride_cli.model.response import BAND_LIMITS
 from aeroride_cli.model.trim import TrimResult
 
 __all__ = [
@@ -1132,9 +1133,11 @@ def load_manifest(path: str | os.PathLike[str]) -> Manifest:
                 raise err(key, f"expected a positive number of km/h, got {v!r}")
             settings[k] = float(v)
         elif k == "band":
+            lo, hi = BAND_LIMITS
             if (not isinstance(v, list) or len(v) != 2 or not all(_is_number(x) for x in v)
-                    or not 0 < v[0] < v[1]):
-                raise err(key, f"expected [f1, f2] with 0 < f1 < f2 in Hz, got {v!r}")
+                    or not lo <= v[0] < v[1] <= hi):
+                raise err(key, f"expected [f1, f2] with {lo:g} <= f1 < f2 <= {hi:g} in Hz, "
+                               f"got {v!r}")
             settings[k] = (float(v[0]), float(v[1]))
         else:
             if not isinstance(v, str) or v.strip().upper() not in tuple("ABCDEFGH"):

@@ -39,7 +39,8 @@ class Modes:
     damping_ratio : (n, 4)
         ``-Re(lambda) / |lambda|`` (overdamped: ``>= 1``). [-]
     unstable : (n, 4)
-        The mode grows (a root with positive real part).
+        The mode does not decay (a root with a real part of zero or more: its
+        variance over a road is unbounded).
     pole : (n, 4) complex
         Representative root of each mode (upper half-plane for oscillatory modes). [1/s]
     """
@@ -141,7 +142,7 @@ def modal_analysis(model: LinearModel, a: float, b: float,
     freq = np.where(ok, wn / (2 * np.pi), np.nan)
     zeta = np.where(ok, zeta, np.nan)
     rep = np.where((l1.imag > l2.imag) | ((l1.imag == l2.imag) & (l1.real > l2.real)), l1, l2)
-    unstable = ok & ((l1.real > 0) | (l2.real > 0))
+    unstable = ok & ((l1.real >= 0) | (l2.real >= 0))   # zero damping: never decays
     return Modes(model.speed, lam, freq, zeta, unstable, np.where(ok, rep, np.nan))
 
 

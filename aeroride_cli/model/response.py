@@ -22,6 +22,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from aeroride_cli.errors import ComputationError
 from aeroride_cli.model.linearise import LinearModel
 from aeroride_cli.model.road import N0
 
@@ -35,6 +36,25 @@ _PEAK_RATIO = 4.0
 #: Largest ratio of a segment's ends (the ``f^-2`` road weight). [-]
 _BASE_RATIO = 2.0
 _MAX_DELAY_SEGMENTS = 512
+#: Smallest half-width taken for a root, relative to its damped frequency (a root with
+#: zero damping gets this one). [-]
+_G_FLOOR = 1e-12
+#: Smallest step of the segment march, relative to the frequency (it only guarantees
+#: progress: the bounds keep every step well above it). [-]
+_MIN_REL_STEP = 1e-12
+#: Most steps of the segment march. Each step either doubles ``f``, ends the band, or
+#: moves ``f`` a factor :data:`_PEAK_RATIO` nearer to or further from a peak, so a band
+#: needs at most about ``log2(f2/f1) + sum over the 4 roots of 2 log4(f2 / g)`` steps:
+#: under 7000 for any band :func:`integration_segments` accepts (g >= 1e-12 Hz).
+_MAX_MARCH_STEPS = 10_000
+#: Band a user may ask for (command line, batch manifest). [Hz] Above 1 kHz the road
+#: wavelength at 360 km/h is under 0.1 m, shorter than a tyre's contact patch, which the
+#: point-contact tyre of the model cannot represent (and 1 kHz is some 40 times the
+#: highest wheel-hop frequency of a car); below 1 mHz the wavelength at 1 m/s is over
+#: 1 km, far beyond the ISO 8608 road description.
+BAND_LIMITS = (1e-3, 1e3)
+#: Band limits :func:`integration_segments` accepts (normal floats, ``4 f2`` finite). [Hz]
+_TINY, _HUGE = 1e-300, 1e300
 _COND_LIMIT = 1e8
 _GROUP = 32  # speeds per batched group in variance_density
 
@@ -159,7 +179,11 @@ def integration_segments(form: ModalForm, band: tuple[float, float], refine: int
 
     The ends are found by marching up the band from ``f1``: the next end is the nearest
     one that every bound allows, so bounds of neighbouring peaks do not stack up tiny
-    segments. ``refine`` splits every segment into equal parts (a convergence check).
+    segments. Every step advances by at least :data:`_MIN_REL_STEP` of ``f`` and the
+    half-width is at least :data:`_G_FLOOR` of ``f_d`` (damping exactly 0 included), so
+    the march ends after a bounded number of steps (:data:`_MAX_MARCH_STEPS`). The
+    segments of a speed tile ``[f1, f2]`` exactly: ascending, contiguous, none empty.
+    ``refine`` splits every segment into equal parts (a convergence check).
 
     Returns
     -------
@@ -167,32 +191,58 @@ def integration_segments(form: ModalForm, band: tuple[float, float], refine: int
         Speed index of each segment.
     lo, hi : (m,) float
         Segment ends. [Hz]
+
+    Raises
+    ------
+    ValueError
+        For a band outside ``1e-300 <= f1 < f2 <= 1e300`` Hz.
+    ComputationError
+        If the march has not reached ``f2`` after :data:`_MAX_MARCH_STEPS` steps (not
+        possible in double precision by the bound above; named with the speeds).
     """
-    f1, f2 = band
+    f1, f2 = (float(x) for x in band)
+    if not (_TINY <= f1 < f2 <= _HUGE):
+        raise ValueError(f"band must satisfy {_TINY:g} <= f1 < f2 <= {_HUGE:g} Hz, got {band!r}")
     v = form.speed
     live = np.flatnonzero((v > 0) & np.all(np.isfinite(form.poles), axis=1))
     if live.size == 0:
         e = np.zeros(0)
         return np.zeros(0, dtype=np.intp), e, e
     lam = form.poles[live]
-    # One root per conjugate pair (real roots have no peak), as (roots, speeds) rows
-    # so that every step of the march is a few whole-array operations.
+    # One root per conjugate pair, as (roots, speeds) rows so that every step of the
+    # march is a few whole-array operations. A real root has no peak: it stands in as
+    # a peak at 2 f2 with half-width f2, whose bounds never fall below f2.
     lam = np.take_along_axis(lam, np.argsort(-lam.imag, axis=1), axis=1)
     lam = lam[:, :lam.shape[1] // 2].T
     peak = lam.imag > 0
-    fd = np.where(peak, lam.imag / (2 * np.pi), 1e30)
-    g = np.where(peak, np.maximum(np.abs(lam.real) / (2 * np.pi), 1e-9 * np.maximum(fd, 1.0)),
-                 1.0)
-    g_snap = g * (1 + 1e-9)
-    f = np.full(live.size, float(f1))
+    fd = np.where(peak, lam.imag / (2 * np.pi), 2 * f2)
+    g = np.where(peak, np.maximum(np.abs(lam.real) / (2 * np.pi), _G_FLOOR * np.maximum(fd, 1.0)),
+                 f2)
+    # Snap onto the peak when it is within a half-width: relative slack for g, plus a
+    # few float spacings of f_d (the end f_d - g is rounded to that spacing, so without
+    # them a half-width below ~1e-7 f_d would be proposed again and again).
+    g_snap = g * (1 + 1e-9) + 4 * np.spacing(fd)
+    f = np.full(live.size, f1)
     ends = [f]
-    while f.min() < f2 * (1 - 1e-12):
+    for _ in range(_MAX_MARCH_STEPS):
+        if f.min() >= f2:
+            break
         dist = fd - f                                 # > 0: the peak is ahead
         ahead = np.where(dist <= g_snap, fd, fd - np.maximum(dist * (1 / _PEAK_RATIO), g))
         behind = fd + np.maximum(dist * -_PEAK_RATIO, g)
-        f = np.minimum(np.where(dist > 0, ahead, behind).min(axis=0),
-                       np.minimum(f * _BASE_RATIO, f2))
+        nxt = np.minimum(np.where(dist > 0, ahead, behind).min(axis=0), f * _BASE_RATIO)
+        # Advance by construction: at least a step of _MIN_REL_STEP f (the bounds above
+        # keep every step well above it; it only rules out a stall on rounding).
+        f = np.minimum(np.maximum(nxt, f * (1 + _MIN_REL_STEP)), f2)
         ends.append(f)
+    else:
+        if f.min() < f2:
+            i = int(np.argmax(f < f2))
+            stuck = ", ".join(f"{x * 3.6:.6g}" for x in v[live[f < f2]][:10])
+            raise ComputationError(
+                f"the frequency segments of the variance integral did not reach {f2:g} Hz "
+                f"in {_MAX_MARCH_STEPS} steps at {stuck} km/h (roots "
+                f"{', '.join(f'{z:.4g}' for z in lam[:, i])} 1/s)")
     e = np.stack(ends, axis=1)                        # (speeds, steps)
     lo, hi = e[:, :-1].reshape(-1), e[:, 1:].reshape(-1)
     sidx = np.repeat(live, len(ends) - 1)
@@ -201,13 +251,22 @@ def integration_segments(form: ModalForm, band: tuple[float, float], refine: int
     # Split for the delay period (capped: below ~5 km/h a segment spans a few periods)
     # and for refine.
     width = np.maximum(v[sidx] / form.model.wheelbase, (f2 - f1) / _MAX_DELAY_SEGMENTS)
-    parts_n = np.ceil((hi - lo) / width * (1 - 1e-12)).astype(np.intp) * max(1, refine)
+    parts_n = (np.maximum(np.ceil((hi - lo) / width * (1 - 1e-12)), 1).astype(np.intp)
+               * max(1, refine))
     if np.any(parts_n > 1):
+        # Part ends lo + (hi - lo) k / n: a part's upper end is the same expression as
+        # the next part's lower end, and the last one is ``hi`` itself, so the parts
+        # tile the segment exactly.
         k = np.arange(parts_n.sum()) - np.repeat(np.cumsum(parts_n) - parts_n, parts_n)
-        step = np.repeat((hi - lo) / parts_n, parts_n)
-        lo = np.repeat(lo, parts_n) + k * step
-        hi = lo + step
+        n_rep = np.repeat(parts_n, parts_n)
+        base, top = np.repeat(lo, parts_n), np.repeat(hi, parts_n)
+        span = top - base
+        lo = base + span * (k / n_rep)
+        hi = np.where(k + 1 == n_rep, top, base + span * ((k + 1) / n_rep))
         sidx = np.repeat(sidx, parts_n)
+        keep = hi > lo
+        if not np.all(keep):
+            sidx, lo, hi = sidx[keep], lo[keep], hi[keep]
     return sidx, lo, hi
 
 
