@@ -140,7 +140,7 @@ def test_band_at_the_upper_limit_runs() -> None:
     usual, _ = run("pmi", *FAST, "-f", "json")
     assert wide.exit_code == 0 and usual.exit_code == 0, wide.stderr + usual.stderr
     a, b = strict_json(wide.stdout)["pmi"], strict_json(usual.stdout)["pmi"]
-    assert b <= a < 1.05 * b
+    assert b <= a < 1.01 * b
 
 
 # ---------------------------------------------------------------------------------------
