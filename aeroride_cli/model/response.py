@@ -254,15 +254,17 @@ def integration_segments(form: ModalForm, band: tuple[float, float], refine: int
     parts_n = (np.maximum(np.ceil((hi - lo) / width * (1 - 1e-12)), 1).astype(np.intp)
                * max(1, refine))
     if np.any(parts_n > 1):
-        # Part ends lo + (hi - lo) k / n: a part's upper end is the same expression as
-        # the next part's lower end, and the last one is ``hi`` itself, so the parts
-        # tile the segment exactly.
-        k = np.arange(parts_n.sum()) - np.repeat(np.cumsum(parts_n) - parts_n, parts_n)
-        n_rep = np.repeat(parts_n, parts_n)
-        base, top = np.repeat(lo, parts_n), np.repeat(hi, parts_n)
-        span = top - base
-        lo = base + span * (k / n_rep)
-        hi = np.where(k + 1 == n_rep, top, base + span * ((k + 1) / n_rep))
+        # Part ends lo + (hi - lo) k / n; a part's upper end is the next part's lower
+        # end, and the last part's is ``hi`` itself, so the parts tile the segment
+        # exactly.
+        last = np.cumsum(parts_n) - 1
+        k = np.arange(last[-1] + 1) - np.repeat(last + 1 - parts_n, parts_n)
+        base = np.repeat(lo, parts_n)
+        lo = base + np.repeat(hi - lo, parts_n) * (k / np.repeat(parts_n, parts_n))
+        top = hi
+        hi = np.empty_like(lo)
+        hi[:-1] = lo[1:]
+        hi[last] = top
         sidx = np.repeat(sidx, parts_n)
         keep = hi > lo
         if not np.all(keep):
