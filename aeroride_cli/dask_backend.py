@@ -113,6 +113,9 @@ def check_scheduler(scheduler: str, timeout: float | None = None) -> None:
     if isinstance(exc, OSError):
         raise InputError(f"cannot reach {where}: {_describe(exc)}", key="--scheduler")
     reply = outcome.get("reply")
+    if exc is None and isinstance(reply, dict) and reply.get("type") not in (None, "Scheduler"):
+        raise InputError(f"{where} is a dask {reply.get('type')}, not a scheduler: give the "
+                         "scheduler's address (tcp://HOST:8786 by default)", key="--scheduler")
     if exc is not None or not (isinstance(reply, dict) and reply.get("type") == "Scheduler"):
         if isinstance(exc, MemoryError):
             what = "its first bytes announce a message larger than memory"

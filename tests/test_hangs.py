@@ -281,3 +281,20 @@ def test_tls_to_a_peer_without_tls_exits_2(peer: Peer, tmp_path: Path,
     line = one_paragraph_error(r.stderr, "--scheduler")
     assert "TLS handshake" in line
     assert elapsed < short_limit + 3
+
+
+def test_check_passes_a_scheduler_and_names_a_worker_port() -> None:
+    """A real scheduler passes the check at once; a worker's port (it speaks dask but
+    is not a scheduler) is refused naming what it is."""
+    distributed = pytest.importorskip("dask.distributed")
+    from aeroride_cli.errors import InputError
+
+    with distributed.LocalCluster(n_workers=1, threads_per_worker=1, processes=False,
+                                  protocol="tcp", host="127.0.0.1",
+                                  dashboard_address=None) as cluster:
+        start = time.monotonic()
+        dask_backend.check_scheduler(cluster.scheduler_address)
+        assert time.monotonic() - start < 5
+        worker = next(iter(cluster.scheduler_info["workers"]))
+        with pytest.raises(InputError, match="is a dask Worker, not a scheduler"):
+            dask_backend.check_scheduler(worker)
