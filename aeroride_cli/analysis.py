@@ -177,6 +177,10 @@ class VarianceDensity:
     damping_ratio : (n, 4) of the named modes
     valid : (n,) speeds usable for the index
     step : the analysis step. [m/s]
+    tyre_lift, bump_stop_tension : (n,) bool, the trim's flags (kept with or without
+        ``trim``)
+    trim : the operating points, or None when they were not kept (a sweep without
+        ``--out``: the tables need only the flags)
     """
 
     car: str
@@ -190,7 +194,23 @@ class VarianceDensity:
     damping_ratio: FloatArray
     valid: BoolArray
     step: float
-    trim: TrimResult = field(repr=False)
+    tyre_lift: BoolArray
+    bump_stop_tension: BoolArray
+    trim: TrimResult | None = field(repr=False)
+
+    @property
+    def operating_points(self) -> TrimResult:
+        """:attr:`trim`, for plots and tables of the operating points.
+
+        Raises
+        ------
+        ValueError
+            When the density was computed without them (``keep_trim=False``).
+        """
+        if self.trim is None:
+            raise ValueError(f"the variance density of {self.car!r} was computed without "
+                             "its operating points (keep_trim=False)")
+        return self.trim
 
 
 def variance_density(car: Car, settings: Settings, tracks: tuple[Track, ...] = (),
@@ -205,13 +225,23 @@ def variance_density(car: Car, settings: Settings, tracks: tuple[Track, ...] = (
     return variance_density_at(car, settings, speeds)
 
 
-def variance_density_at(car: Car, settings: Settings, speeds: FloatArray) -> VarianceDensity:
+def variance_density_at(car: Car, settings: Settings, speeds: FloatArray,
+                        keep_trim: bool = True, trim: TrimResult | None = None
+                        ) -> VarianceDensity:
     """:func:`variance_density` at given increasing speeds [m/s] (a chunk of the grid).
 
     Every speed is trimmed independently (continuation in dynamic pressure), so the
     result at a speed does not depend on which other speeds are in the chunk.
+
+    Parameters
+    ----------
+    keep_trim : bool
+        Keep the operating points in the result (plots need them, tables do not).
+    trim : TrimResult, optional
+        The car's trim at ``speeds`` when already known (:func:`shared_trim`).
     """
-    trim = find_operating_point(car, speeds)
+    if trim is None:
+        trim = find_operating_point(car, speeds)
     full = linearize(car, trim)
     eig = eigen(full.A)
     modes_ = modal_analysis(full, car.a, car.b, eig)
@@ -224,7 +254,9 @@ def variance_density_at(car: Car, settings: Settings, speeds: FloatArray) -> Var
         car=car.name, speed=np.asarray(speeds, dtype=float), pitch_moment=var[:, 0],
         aerobalance=var[:, 1], converged=trim.converged, floor_contact=trim.floor_contact,
         bump_stop_softening=trim.bump_stop_softening, unstable=modes_.any_unstable,
-        damping_ratio=modes_.damping_ratio, valid=valid, step=settings.speed_step, trim=trim)
+        damping_ratio=modes_.damping_ratio, valid=valid, step=settings.speed_step,
+        trim=trim if keep_trim else None, tyre_lift=trim.tyre_lift,
+        bump_stop_tension=trim.bump_stop_tension)
 
 
 def concat_densities(parts: list[VarianceDensity]) -> VarianceDensity:
@@ -232,10 +264,13 @@ def concat_densities(parts: list[VarianceDensity]) -> VarianceDensity:
     first = parts[0]
     arrays = {}
     for name in ("speed", "pitch_moment", "aerobalance", "converged", "floor_contact",
-                 "bump_stop_softening", "unstable", "damping_ratio", "valid"):
+                 "bump_stop_softening", "unstable", "damping_ratio", "valid", "tyre_lift",
+                 "bump_stop_tension"):
         arrays[name] = np.concatenate([getattr(p, name) for p in parts])
-    trim = TrimResult(**{k: np.concatenate([getattr(p.trim, k) for p in parts])
-                         for k in TrimResult.__dataclass_fields__})
+    trim = None
+    if all(p.trim is not None for p in parts):
+        trim = TrimResult(**{k: np.concatenate([getattr(p.trim, k) for p in parts])
+                             for k in TrimResult.__dataclass_fields__})
     return VarianceDensity(car=first.car, step=first.step, trim=trim, **arrays)
 
 
@@ -371,7 +406,6 @@ def exclusion_reasons(vd: VarianceDensity) -> list[str]:
     :data:`EXCLUSION_REASONS` (the first that holds, in the order failed trim, floor
     contact, tyre lift, bump stop in tension, past the bump stop's monotonic range
     (``trim_failed``), not finite)."""
-    t = vd.trim
     out = []
     for i in range(vd.speed.size):
         if vd.valid[i]:
@@ -380,9 +414,9 @@ def exclusion_reasons(vd: VarianceDensity) -> list[str]:
             out.append("trim_failed")
         elif vd.floor_contact[i]:
             out.append("floor_contact")
-        elif t.tyre_lift[i]:
+        elif vd.tyre_lift[i]:
             out.append("tyre_lift")
-        elif t.bump_stop_tension[i]:
+        elif vd.bump_stop_tension[i]:
             out.append("bump_stop_tension")
         elif vd.bump_stop_softening[i]:
             out.append("trim_failed")

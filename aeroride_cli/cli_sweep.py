@@ -285,6 +285,45 @@ def _engine(jobs: int, backend: Any, scheduler: str | None) -> str:
     return str((backend or c.Backend.loky).value)
 
 
+def _count_values(text: str | None) -> int:
+    """How many values a ``--values`` text holds (5, the default range, when None); 0
+    when it cannot be read (the full validation comes later)."""
+    if text is None:
+        return 5
+    try:
+        if ":" in text:
+            start, stop, step = (float(x) for x in text.split(":"))
+            return max(0, int(math.floor((stop - start) / step + 1e-9)) + 1)
+        return len(text.split(","))
+    except (ValueError, ZeroDivisionError, OverflowError):
+        return 0
+
+
+def _estimated_setups(params: Sequence[str], values: Sequence[str], preset: str | None
+                      ) -> int:
+    """The number of setups a sweep's options ask for, read without validating them."""
+    if preset is not None:
+        return 12
+    counts = []
+    plain = iter(values)
+    for p in params:
+        counts.append(_count_values(p.split("=", 1)[1] if "=" in p else next(plain, None)))
+    return math.prod(counts) if counts else 0
+
+
+def _start_workers(jobs: int, engine: str, n_setups: int, settings: "Settings") -> None:
+    """Start the worker processes now (loky), so that their start-up overlaps the
+    validation of the setups; the same pool runs the sweep."""
+    if engine != "loky" or jobs == 1 or n_setups < 2:
+        return
+    from aeroride_cli.pool import effective_jobs, start_workers
+
+    # Analysis speeds (with the half step) ~ 1.5 x the grid; only the auto decision
+    # uses it, and a wrong guess only starts the pool late or for nothing.
+    n_speeds = int(1.5 * settings.max_speed / settings.speed_step)
+    start_workers(effective_jobs(jobs, n_setups, n_speeds))
+
+
 def _check_gate(fail_above: float | None) -> None:
     if fail_above is not None and not math.isfinite(fail_above):
         raise InputError(f"must be a finite number, got {fail_above:g}", key="--fail-above")
@@ -299,8 +338,10 @@ def _execute(cases: Sequence["Case"], settings: "Settings", tracks: Sequence["Tr
 
     store = PointStore(outdir.path / CHECKPOINT_DIR) if outdir is not None else None
     show = not quiet and sys.stderr.isatty()
+    # Without --out nothing plots the operating points: the workers send back only what
+    # the tables use.
     compute: dict[str, Any] = {"n_jobs": jobs, "backend": engine, "scheduler": scheduler,
-                               "store": store, "fresh": fresh}
+                               "store": store, "fresh": fresh, "keep_trim": store is not None}
     try:
         if show:
             from rich.console import Console
@@ -549,6 +590,8 @@ def register(app: typer.Typer) -> None:
             raise InputError("give either --preset or --param, not both", key="--preset")
         if preset is None and values and not param:
             raise InputError("--values needs a --param", key="--values")
+        _start_workers(jobs, engine, _estimated_setups(param or [], values or [], preset),
+                       settings)
 
         from aeroride_cli.io import load_track, resolve_track, setup_to_dict
         from aeroride_cli.sweep import aliases_hint, sweep_case
@@ -651,6 +694,7 @@ def register(app: typer.Typer) -> None:
             road_class if road_class is not None else ms.get("road_class"))
         gate = fail_above if fail_above is not None else m.fail_above
         cases, tracks = manifest_cases(m)
+        _start_workers(jobs, engine, sum(1 + len(cs.variants) for cs in cases), settings)
         found: list[str] = []
         if m.baseline is not None:
             found += _car_warnings("baseline", m.baseline)

@@ -64,6 +64,7 @@ from aeroride_cli.analysis import (
 from aeroride_cli.errors import ComputationError, InputError
 from aeroride_cli.model.car import Car, Settings, Track
 from aeroride_cli.model.trim import TrimResult
+from aeroride_cli.pool import AUTO_PARALLEL_SPEEDS, effective_jobs
 
 __all__ = [
     "ALIASES",
@@ -84,6 +85,8 @@ __all__ = [
     "build_variant",
     "compute_densities",
     "default_values",
+    "chunk_size",
+    "density_chunk",
     "density_worker",
     "grid_variants",
     "load_manifest",
@@ -661,7 +664,7 @@ def _density_arrays(vd: VarianceDensity) -> dict[str, np.ndarray]:
     for f in dataclasses.fields(vd):
         value = getattr(vd, f.name)
         if f.name == "trim":
-            for t in dataclasses.fields(value):
+            for t in dataclasses.fields(value) if value is not None else ():
                 out[f"trim.{t.name}"] = np.asarray(getattr(value, t.name))
         else:
             out[f.name] = np.asarray(value)
@@ -673,7 +676,8 @@ def _density_from_arrays(arrays: Mapping[str, np.ndarray]) -> VarianceDensity:
     for f in dataclasses.fields(VarianceDensity):
         if f.name == "trim":
             kw["trim"] = TrimResult(**{t.name: arrays[f"trim.{t.name}"]
-                                       for t in dataclasses.fields(TrimResult)})
+                                       for t in dataclasses.fields(TrimResult)}
+                                    ) if "trim.speed" in arrays else None
         else:
             a = arrays[f.name]
             kw[f.name] = a.item() if a.ndim == 0 else a
@@ -729,8 +733,8 @@ class PointStore:
                               f"{exc.strerror or exc}") from None
 
 
-def density_worker(key: str, car: Car, settings: Settings, speeds: np.ndarray
-                   ) -> tuple[str, VarianceDensity]:
+def density_worker(key: str, car: Car, settings: Settings, speeds: np.ndarray,
+                   keep_trim: bool = True) -> tuple[str, VarianceDensity]:
     """The work of one point (top-level and pure, for joblib and dask workers).
 
     Returns
@@ -738,7 +742,59 @@ def density_worker(key: str, car: Car, settings: Settings, speeds: np.ndarray
     (key, VarianceDensity)
         ``key`` passed through so unordered results can be matched.
     """
-    return key, variance_density_at(car, settings, speeds)
+    return key, variance_density_at(car, settings, speeds, keep_trim=keep_trim)
+
+
+#: Trims kept per worker process for :func:`density_chunk` (the setups of a sweep that
+#: differ only in damping, masses or inertia share one).
+TRIM_CACHE_SIZE = 64
+_TRIMS: dict[tuple[object, ...], TrimResult] = {}
+
+
+def _points(items: Sequence[tuple[str, Car]], settings: Settings, speeds: np.ndarray,
+            keep_trim: bool) -> Iterator[tuple[str, VarianceDensity]]:
+    """:func:`density_worker` of each item, one at a time, sharing trims.
+
+    A car whose trim-relevant parameters (:func:`aeroride_cli.model.trim.trim_key`)
+    and speeds equal those of a car already trimmed in this process takes over its
+    suspension travels (:func:`aeroride_cli.model.trim.shared_trim`): the same numbers,
+    bit for bit, without the solve.
+    """
+    from aeroride_cli.model.trim import find_operating_point, shared_trim, trim_key
+
+    speed_id = np.ascontiguousarray(speeds, dtype=np.float64).tobytes()
+    for k, car in items:
+        tk = (trim_key(car), speed_id)
+        known = _TRIMS.get(tk)
+        if known is None:
+            trim = find_operating_point(car, speeds)
+            if len(_TRIMS) >= TRIM_CACHE_SIZE:
+                _TRIMS.pop(next(iter(_TRIMS)))
+            _TRIMS[tk] = trim
+        else:
+            trim = shared_trim(car, known)
+        yield k, variance_density_at(car, settings, speeds, keep_trim=keep_trim, trim=trim)
+
+
+def density_chunk(items: Sequence[tuple[str, Car]], settings: Settings, speeds: np.ndarray,
+                  keep_trim: bool = True) -> list[tuple[str, VarianceDensity]]:
+    """The work of a chunk of points: one task of a parallel sweep (top-level, pure).
+
+    Each point is computed exactly as :func:`density_worker` computes it (trims shared
+    only where they are bit-identical), so the result does not depend on how the
+    points are chunked.
+
+    Parameters
+    ----------
+    items : sequence of (key, Car)
+    settings : Settings
+    speeds : numpy.ndarray
+        [m/s]
+    keep_trim : bool
+        Return the operating points (plots and saved points need them; tables do not,
+        and they are most of the bytes sent back).
+    """
+    return list(_points(items, settings, speeds, keep_trim))
 
 
 @dataclass(frozen=True)
@@ -760,51 +816,69 @@ class PointStats:
     reused: int
 
 
-#: With ``n_jobs=0`` (auto) a sweep runs in process below this many speeds in total
-#: (setups to compute x analysis speeds, about 0.3 ms each): starting worker
-#: processes (a few seconds) would cost more than it saves. Above it, all cores.
-AUTO_PARALLEL_SPEEDS = 10_000
+#: Measured cost of one setup at one analysis speed (trim, modes, integral), used to
+#: size the chunks. [s]
+SPEED_COST = 0.22e-3
+#: Wanted duration of one task (a chunk of setups). [s]
+TASK_SECONDS = 0.5
+#: At least this many tasks per worker, so the workers finish together.
+TASKS_PER_WORKER = 4
 
 
-def _effective_jobs(n_jobs: int, n_tasks: int, n_speeds: int) -> int:
-    """Worker processes for ``n_tasks`` points (``n_jobs``: 0 auto, -1 all cores)."""
-    from joblib import cpu_count
+def chunk_size(n_points: int, n_speeds: int, workers: int) -> int:
+    """Setups per task: about :data:`TASK_SECONDS` of work, and at least
+    :data:`TASKS_PER_WORKER` tasks per worker."""
+    by_cost = math.ceil(TASK_SECONDS / (SPEED_COST * max(n_speeds, 1)))
+    by_balance = math.ceil(n_points / (TASKS_PER_WORKER * max(workers, 1)))
+    return max(1, min(by_cost, by_balance))
 
-    if n_jobs == 0 and n_tasks * n_speeds < AUTO_PARALLEL_SPEEDS:
-        return 1
-    jobs = cpu_count() if n_jobs <= 0 else n_jobs
-    return max(1, min(jobs, n_tasks))
+
+def _chunks(todo: Sequence[tuple[str, Car]], size: int) -> list[list[tuple[str, Car]]]:
+    return [list(todo[i:i + size]) for i in range(0, len(todo), size)]
 
 
 def _execute(todo: Sequence[tuple[str, Car]], settings: Settings, speeds: np.ndarray,
-             n_jobs: int, backend: str, scheduler: str | None
+             n_jobs: int, backend: str, scheduler: str | None, keep_trim: bool = True
              ) -> Iterator[tuple[str, VarianceDensity]]:
-    """Run the worker on every point, yielding results as they complete."""
+    """Run the worker on every point, yielding results as they complete (a chunk's
+    points together, as the chunk returns)."""
     if not todo:
         return
     if backend == "dask":
-        from joblib import Parallel, delayed
+        from aeroride_cli.dask_backend import dask_client
 
-        from aeroride_cli.dask_backend import dask_context
+        with dask_client(scheduler, n_jobs) as client:
+            from dask.distributed import as_completed
 
-        with dask_context(scheduler):
-            # No ``backend=`` here: the one dask_context selected (see
-            # variance_density_parallel).
-            par = Parallel(n_jobs=-1 if n_jobs <= 0 else n_jobs,
-                           return_as="generator_unordered")
-            yield from par(delayed(density_worker)(k, c, settings, speeds) for k, c in todo)
+            workers = max(1, len(client.scheduler_info().get("workers", {})))
+            size = chunk_size(len(todo), int(speeds.size), workers)
+            futures = client.map(density_chunk, _chunks(todo, size), settings=settings,
+                                 speeds=speeds, keep_trim=keep_trim, pure=False)
+            for fut in as_completed(futures):
+                yield from fut.result()
         return
     if backend != "loky":
         raise InputError(f"unknown backend {backend!r} (loky or dask)", key="--backend")
-    jobs = _effective_jobs(n_jobs, len(todo), int(speeds.size))
+    jobs = effective_jobs(n_jobs, len(todo), int(speeds.size))
     if jobs == 1:
-        for k, c in todo:
-            yield density_worker(k, c, settings, speeds)
+        yield from _points(todo, settings, speeds, keep_trim)
         return
-    from joblib import Parallel, delayed
+    from concurrent.futures import FIRST_COMPLETED, wait
 
-    par = Parallel(n_jobs=jobs, return_as="generator_unordered")
-    yield from par(delayed(density_worker)(k, c, settings, speeds) for k, c in todo)
+    from aeroride_cli.pool import executor
+
+    ex = executor(jobs)
+    size = chunk_size(len(todo), int(speeds.size), jobs)
+    pending = {ex.submit(density_chunk, c, settings, speeds, keep_trim)
+               for c in _chunks(todo, size)}
+    try:
+        while pending:
+            finished, pending = wait(pending, return_when=FIRST_COMPLETED)
+            for fut in finished:
+                yield from fut.result()
+    finally:
+        for fut in pending:
+            fut.cancel()
 
 
 def compute_densities(cars: Sequence[Car], settings: Settings, speeds: np.ndarray, *,
@@ -812,6 +886,7 @@ def compute_densities(cars: Sequence[Car], settings: Settings, speeds: np.ndarra
                       store: PointStore | None = None, fresh: bool = False,
                       on_start: Callable[[int, int], None] | None = None,
                       on_point: Callable[[], None] | None = None,
+                      keep_trim: bool = True,
                       ) -> tuple[list[VarianceDensity], PointStats]:
     """Variance densities of cars at the given speeds, each distinct car once.
 
@@ -835,6 +910,9 @@ def compute_densities(cars: Sequence[Car], settings: Settings, speeds: np.ndarra
     on_start : callable(n_to_compute, n_reused), optional
     on_point : callable(), optional
         Called after each computed point is saved (progress).
+    keep_trim : bool
+        Keep the operating points of computed points (plots need them). Always kept
+        with a ``store``: a saved point serves any later run.
 
     Returns
     -------
@@ -863,7 +941,8 @@ def compute_densities(cars: Sequence[Car], settings: Settings, speeds: np.ndarra
     if on_start is not None:
         on_start(len(todo), reused)
     try:
-        for k, vd in _execute(todo, settings, speeds, n_jobs, backend, scheduler):
+        keep = keep_trim or store is not None
+        for k, vd in _execute(todo, settings, speeds, n_jobs, backend, scheduler, keep):
             if store is not None:
                 store.save(k, vd)
             done[k] = vd

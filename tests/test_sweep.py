@@ -295,6 +295,66 @@ def test_jobs_1_and_2_bit_identical_and_each_car_once(base: Any, tracks: list[An
     assert len(one.cases[0].rows) == 7 * 2
 
 
+def test_chunked_tasks_give_the_points_of_one_task_per_setup(base: Any, tracks: list[Any]
+                                                             ) -> None:
+    """Chunks of any size, with trims shared inside them (damping and mass variants of
+    one car), give every point bit for bit as density_worker does one setup alone."""
+    data, src, _ = base
+    case = sweep.sweep_case(data, src, [("rear_damping", [3000.0, 3700.0]),
+                                        ("rear_gap", [4.0, 8.0]),
+                                        ("sprung_mass", [480.0, 520.0])])
+    speeds = sweep.analysis_speeds(SETTINGS, tuple(tracks), half_step=True, full_grid=False)
+    items = [(str(i), v.car) for i, v in enumerate(case.variants)]
+    alone = [sweep.density_worker(k, c, SETTINGS, speeds)[1] for k, c in items]
+    for size in (1, 3, len(items)):
+        sweep._TRIMS.clear()
+        got = [vd for i in range(0, len(items), size)
+               for _, vd in sweep.density_chunk(items[i:i + size], SETTINGS, speeds)]
+        for a, b in zip(alone, got, strict=True):
+            for name, x in sweep._density_arrays(a).items():
+                assert x.tobytes() == sweep._density_arrays(b)[name].tobytes(), (size, name)
+
+
+def test_chunk_size_from_the_cost_and_the_balance() -> None:
+    """About TASK_SECONDS of work per task, at least TASKS_PER_WORKER tasks per worker."""
+    n_speeds = 138
+    per_task = sweep.TASK_SECONDS / (sweep.SPEED_COST * n_speeds)
+    assert sweep.chunk_size(1000, n_speeds, 2) == int(np.ceil(per_task))
+    assert 10 <= sweep.chunk_size(1000, n_speeds, 2) <= 40      # tens per task
+    assert sweep.chunk_size(16, n_speeds, 2) == 2                # 8 tasks for 2 workers
+    assert sweep.chunk_size(1, n_speeds, 2) == 1
+
+
+def test_slim_results_carry_the_table_flags_not_the_trim(base: Any, tracks: list[Any]
+                                                         ) -> None:
+    """Without keep_trim the densities have no operating points (a fraction of the bytes
+    to send back) and give the same rows; with a store they are always kept."""
+    import pickle
+
+    data, src, _ = base
+    case = sweep.sweep_case(data, src, [("rear_gap", [0.0, 8.0])])
+    full = sweep.run_cases([case], SETTINGS, tracks, n_jobs=1)
+    slim = sweep.run_cases([case], SETTINGS, tracks, n_jobs=1, keep_trim=False)
+    _assert_same(full, slim)
+    vd_full = full.cases[0].densities[1][1]
+    vd_slim = slim.cases[0].densities[1][1]
+    assert vd_full.trim is not None and vd_slim.trim is None
+    assert np.array_equal(vd_slim.tyre_lift, vd_full.trim.tyre_lift)
+    assert np.array_equal(vd_slim.bump_stop_tension, vd_full.trim.bump_stop_tension)
+    assert len(pickle.dumps(vd_slim)) < 0.4 * len(pickle.dumps(vd_full))
+
+
+def test_jobs_1_2_3_identical_with_chunks(base: Any, tracks: list[Any]) -> None:
+    """Enough setups for several chunks per worker: every --jobs gives the same rows."""
+    data, src, _ = base
+    case = sweep.sweep_case(data, src, [("rear_gap", [2.0, 4.0, 8.0, 10.0]),
+                                        ("front_damping", [2500.0, 3200.0, 4000.0])])
+    one = sweep.run_cases([case], SETTINGS, tracks, n_jobs=1, keep_trim=False)
+    for jobs in (2, 3):
+        _assert_same(one, sweep.run_cases([case], SETTINGS, tracks, n_jobs=jobs,
+                                          keep_trim=False))
+
+
 def test_equal_variants_are_computed_once(base: Any, tracks: list[Any]) -> None:
     data, src, _ = base
     case = sweep.sweep_case(data, src, [("rear_gap", [6.0, 6.0, 8.0])])
@@ -326,6 +386,25 @@ def test_dask_local_cluster_gives_the_same_table() -> None:
         on_dask = json_rows(run_cli(*args, "--backend", "dask", "--scheduler",
                                     cluster.scheduler_address))
     assert on_dask == local
+
+
+def test_dask_two_process_cluster_gives_the_table_of_jobs_1() -> None:
+    """A LocalCluster of 2 worker processes (one thread each) gets the chunks by
+    client.map; the table equals the in-process one, and the in-process dask cluster
+    (no --scheduler) too."""
+    distributed = pytest.importorskip("dask.distributed")
+    args = ["sweep", "--param", "rear_gap=2,4,8,10", "--param", "front_damping=2500,4000",
+            "--format", "csv", "-q", *FAST]
+    local = run_cli(*args, "-j", "1")
+    assert local.exit_code == 0, local.stderr
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                                  host="127.0.0.1", dashboard_address=None) as cluster:
+        on_dask = run_cli(*args, "--scheduler", cluster.scheduler_address)
+    assert on_dask.exit_code == 0, on_dask.stderr
+    assert on_dask.stdout == local.stdout
+    own = run_cli(*args, "--backend", "dask", "-j", "2")
+    assert own.exit_code == 0, own.stderr
+    assert own.stdout == local.stdout
 
 
 def test_pmi_speed_chunks_on_dask_equal_in_process(base: Any, tracks: list[Any]) -> None:

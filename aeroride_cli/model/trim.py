@@ -18,7 +18,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from aeroride_cli.model import aero as _aero
-from aeroride_cli.model.car import Car
+from aeroride_cli.model.car import Axle, Car
 from aeroride_cli.model.suspension import bump_stop_monotonic_limit
 
 FloatArray = NDArray[np.float64]
@@ -303,6 +303,39 @@ def operating_point_from_travel(car: Car, speed: ArrayLike, travel: ArrayLike) -
     x = np.asarray(travel, dtype=float).reshape(v.size, 2)
     qs = _aero.dynamic_pressure(v, car.aero.air_density) * car.aero.reference_area
     return _trim_result(car, v, qs, x, np.all(np.isfinite(x), axis=1))
+
+
+def trim_key(car: Car) -> tuple[object, ...]:
+    """The parameters the trim solve depends on: equal keys, equal suspension travels.
+
+    The trim balances the aero axle loads against the suspension and tyre forces
+    *increments from the static equilibrium* (:func:`_residual`: ``F_w(x) = q S L(h)``
+    with ``h = h0 - x - F_w / k_t``), so the travels depend on the aero map, the
+    springs, bump stops, motion ratios, corner counts and tyre rates, the static ride
+    heights and the speeds only; not on damping, the sprung or unsprung masses, the
+    pitch inertia or the CG position (those enter the quantities derived from the
+    travels, such as the tyre loads and the tyre-lift flag, which
+    :func:`operating_point_from_travel` recomputes for each car).
+    """
+    def axle(a: Axle) -> tuple[object, ...]:
+        return (a.tyre_rate, a.spring_rate, a.motion_ratio, a.bump_gap,
+                a.bump_coefficients, a.corners)
+
+    return (car.aero, axle(car.front), axle(car.rear), car.ride_height_front,
+            car.ride_height_rear)
+
+
+def shared_trim(car: Car, trim: TrimResult) -> TrimResult:
+    """The trim of ``car`` from the trim of a car with the same :func:`trim_key`.
+
+    The suspension travels are taken over (bit for bit what the solve of ``car`` gives,
+    since the solve sees the same numbers) and everything derived from them is
+    recomputed for ``car``: ride heights, heave and pitch (CG position), tyre loads and
+    the tyre-lift flag (masses), bump-stop flags. Speeds where ``trim`` did not
+    converge stay unconverged.
+    """
+    travel = np.stack([trim.travel_front, trim.travel_rear], axis=1)
+    return operating_point_from_travel(car, trim.speed, travel)
 
 
 def static_tyre_loads(car: Car) -> FloatArray:

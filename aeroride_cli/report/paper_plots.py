@@ -166,7 +166,7 @@ def aero_sensitivity_figure(run: PaperRun) -> Figure:
     """
     fig = Figure(figsize=(10.0, 8.0), layout="constrained")
     axes = fig.subplots(3, len(FIG13_COLUMNS), sharex=True, squeeze=False)
-    base = run.densities["baseline"].trim
+    base = run.densities["baseline"].operating_points
     for j, (title, keys) in enumerate(FIG13_COLUMNS):
         for i, (attr, ylabel) in enumerate(_AERO):
             ax = axes[i, j]
@@ -175,7 +175,7 @@ def aero_sensitivity_figure(run: PaperRun) -> Figure:
             for k, key in enumerate(keys):
                 if key not in run.densities:
                     continue
-                tr = run.densities[key].trim
+                tr = run.densities[key].operating_points
                 ax.plot(tr.speed * KMH, getattr(tr, attr), color=_COLOURS[k], lw=1.3,
                         label=_label(run, key))
             if i == 0:

@@ -545,7 +545,7 @@ def variance_density_plot(vd: VarianceDensity, index: IndexResult, quantity: str
     ax.axvline(hi, color="#1f77b4", lw=1.0, ls=":")
     track = Patch(facecolor="none", edgecolor="#1f77b4", ls=":",
                   label=f"{index.track}: {lo:g}-{hi:g} km/h")
-    flags = failure_flags(vd.trim, np.asarray(vd.unstable, dtype=bool),
+    flags = failure_flags(vd.operating_points, np.asarray(vd.unstable, dtype=bool),
                           finite=np.isfinite(vd.pitch_moment) & np.isfinite(vd.aerobalance))
     shades = shade_speeds(ax, v, flags)
     flag = "" if index.complete else f", INCOMPLETE: {index.coverage * 100:.0f} % of the range"

@@ -256,10 +256,11 @@ def sweep_aero_figure(result: CaseResult) -> Figure:
     for j, (group, members) in enumerate(groups):
         for i, (attr, ylabel) in enumerate(_AERO):
             ax = axes[i, j]
-            trim = ref_vd.trim
+            trim = ref_vd.operating_points
             ax.plot(trim.speed * KMH, getattr(trim, attr), label="baseline", zorder=3,
                     **BASELINE_STYLE)  # type: ignore[arg-type]
-            curves = [(vd.trim.speed * KMH, np.asarray(getattr(vd.trim, attr), dtype=float))
+            curves = [(vd.operating_points.speed * KMH,
+                       np.asarray(getattr(vd.operating_points, attr), dtype=float))
                       for _, vd in members]
             _family(ax, curves, [_label(v) for v, _ in members])
             if i == 0:

@@ -365,12 +365,12 @@ def variance_density_table(vd: VarianceDensity, index: IndexResult) -> pd.DataFr
         "valid": valid,
         "unstable": np.asarray(vd.unstable, dtype=bool),
         "floor_contact": np.asarray(vd.floor_contact, dtype=bool),
-        "tyre_lift": np.asarray(vd.trim.tyre_lift, dtype=bool),
-        "bump_stop_tension": np.asarray(vd.trim.bump_stop_tension, dtype=bool),
+        "tyre_lift": np.asarray(vd.tyre_lift, dtype=bool),
+        "bump_stop_tension": np.asarray(vd.bump_stop_tension, dtype=bool),
         "bump_stop_softening": np.asarray(vd.bump_stop_softening, dtype=bool),
         "converged": np.asarray(vd.converged, dtype=bool),
-        "status": speed_status(vd.trim, finite=np.isfinite(vd.pitch_moment)
-                               & np.isfinite(vd.aerobalance) & trim_finite(vd.trim),
+        "status": speed_status(vd.operating_points, finite=np.isfinite(vd.pitch_moment)
+                               & np.isfinite(vd.aerobalance) & trim_finite(vd.operating_points),
                                unstable=np.asarray(vd.unstable, dtype=bool)),
     })
 
