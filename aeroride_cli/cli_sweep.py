@@ -205,6 +205,47 @@ def _frame(records: list[dict[str, Any]], columns: Sequence[str], form: str,
     return pd.DataFrame(rows, columns=list(columns))
 
 
+def _csv(records: list[dict[str, Any]], columns: Sequence[str]) -> str:
+    """The CSV table of :func:`_frame` (form ``csv``) written without pandas (it is not
+    imported on this path): the same text as ``tables.to_csv`` of the frame.
+
+    A column of floats (withheld numbers NaN) is written ``%.10g`` with ``-0`` as ``0``
+    and NaN empty; any other cell as text (``True``/``False`` for flags).
+    """
+    import csv
+    import io
+
+    from aeroride_cli.report.tables import CSV_FLOAT_FORMAT
+
+    rows = []
+    for rec in records:
+        row = dict(rec)
+        row["value"] = _value_text(rec["value"])
+        speeds = {"excluded_speeds_kmh": [e["speed_kmh"] for e in rec["excluded_speeds_kmh"]]}
+        for col in ("unstable_speeds_kmh", "floor_contact_speeds_kmh", "excluded_speeds_kmh"):
+            row[col] = ";".join(f"{v:.12g}" for v in speeds.get(col, rec[col]))
+        rows.append([row.get(c) for c in columns])
+
+    def is_float(v: Any) -> bool:
+        return v is None or (isinstance(v, float) and not isinstance(v, bool))
+
+    floats = [all(is_float(r[j]) for r in rows) for j in range(len(columns))]
+
+    def cell(v: Any, as_float: bool) -> str:
+        if v is None or (isinstance(v, float) and math.isnan(v)):
+            return ""
+        if as_float:
+            return CSV_FLOAT_FORMAT % (v + 0.0)
+        return str(v)
+
+    buf = io.StringIO()
+    w = csv.writer(buf, lineterminator="\n")
+    w.writerow(columns)
+    for r in rows:
+        w.writerow([cell(v, f) for v, f in zip(r, floats, strict=True)])
+    return buf.getvalue()
+
+
 def _swept_values(case: "Case", n_params: int) -> list[dict[str, Any]]:
     """The parameters of a grid and the values used (defaults filled in), in order."""
     out: list[dict[str, Any]] = []
@@ -445,7 +486,7 @@ def _emit(fmt: Any, records: list[dict[str, Any]], columns: Sequence[str],
     if fmt is c.OutputFormat.json:
         text = tables.to_json(doc())
     elif fmt is c.OutputFormat.csv:
-        text = tables.to_csv(_frame(records, columns, "csv"))
+        text = _csv(records, columns)
     else:
         text = tables.to_text(_frame(records, columns, "table", speed_text))
     typer.echo(text, nl=False)
@@ -635,7 +676,7 @@ def register(app: typer.Typer) -> None:
 
         speed_text = _speed_text(run)
         if outdir is not None:
-            outdir.write("sweep.csv", tables.to_csv(_frame(records, columns, "csv")))
+            outdir.write("sweep.csv", _csv(records, columns))
             outdir.write("sweep.json", tables.to_json(doc()))
             if plots:
                 _sweep_plots(outdir, run.cases[0], run, sweep_records(run, complete_first=False),
@@ -729,7 +770,7 @@ def register(app: typer.Typer) -> None:
             })
 
         if outdir is not None:
-            outdir.write("batch.csv", tables.to_csv(_frame(records, columns, "csv")))
+            outdir.write("batch.csv", _csv(records, columns))
             outdir.write("batch.json", tables.to_json(doc()))
             if plots:
                 c._save_figure(outdir, "batch_pmi.png", lambda: _pmi_chart(

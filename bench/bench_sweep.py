@@ -1,108 +1,175 @@
-"""Benchmark: a 200-setup sweep on 2 circuits, ``--jobs 1`` against ``--jobs 2``.
+"""Benchmark: an N-setup sweep on 2 circuits, ``--jobs 1`` against ``--jobs 2`` (and dask).
 
-The sweep is a 20 x 10 grid (rear bump-stop gap x rear spring rate) of the bundled car
-on circuits 1 and 2 at the paper's settings (2.5 km/h speed step, 0.1-60 Hz), i.e.
-200 setups plus the baseline, each trimmed, linearised and integrated once for both
-tracks. Every run is a fresh ``aeroride sweep`` process (start-up, worker start-up
-and output included: the wall time a user sees), with no ``--out`` (nothing reused).
-The tables of all runs must be identical.
+The sweep is a grid of rear bump-stop gaps (40 values, 0.125-5 mm, none equal to the
+baseline's 6 mm) x rear spring rates (N / 40 values from 101 N/mm) of the bundled car
+on circuits 1 and 2 at the paper's settings (2.5 km/h speed step, 0.1-60 Hz): N setups
+plus the baseline, each trimmed, linearised and integrated once for both tracks. Every
+run is a fresh ``aeroride sweep`` process (interpreter start-up, worker start-up and
+output included: the wall time a user sees), with no ``--out`` (nothing reused). The
+tables of all runs must be identical. The load average is printed before every run:
+on a shared machine the figures are only comparable within one run of this script.
 
-Target (issue 3): under 15 s wall on 2 cores. Usage::
+Targets (1000 setups): ``--jobs 2`` at least 1.6x faster than ``--jobs 1`` and under
+6 s on 2 cores; per setup, whole process, at least 300x faster than the straightforward
+baseline of ``bench/bench_pmi.py`` on both circuits (``--baseline``, needs
+``pip install control``); 10 000 setups under 400 MB peak RSS (``--setups 10000``).
+Usage::
 
-    python bench/bench_sweep.py                 # --jobs 1 and 2, best of 1
-    python bench/bench_sweep.py --repeat 3 --jobs 1 2 4
+    python bench/bench_sweep.py --setups 1000 --jobs 1 2 --backend loky dask --baseline
+    python bench/bench_sweep.py --setups 10000 --jobs 2
 """
 
 from __future__ import annotations
 
 import argparse
+import math
 import os
-import resource
 import subprocess
 import sys
 import time
+from pathlib import Path
 
-#: The grid: 20 gaps (none equal to the baseline's 6 mm) x 10 spring rates. [mm, N/mm]
-GRID = ("rear_gap=0.25:5:0.25", "rear_spring=100:190:10")
 TRACKS = ("circuit1", "circuit2")
-N_SETUPS = 200
-TARGET_S = 15.0
+N_GAPS = 40
+TARGET_S = 6.0
+TARGET_SPEEDUP = 1.6
+TARGET_BASELINE = 300.0
+TARGET_RSS_MB = 400.0
 
 
-def sweep_command(jobs: int, speed_step: float) -> list[str]:
+def grid(n_setups: int) -> tuple[str, str]:
+    """The ``--param`` options of an ``n_setups`` grid (a multiple of 40 or rounded up)."""
+    n_springs = max(1, math.ceil(n_setups / N_GAPS))
+    step = 100.0 / n_springs
+    top = 101.0 + (n_springs - 1) * step
+    return "rear_gap=0.125:5:0.125", f"rear_spring=101:{top:.12g}:{step:.12g}"
+
+
+def sweep_command(n_setups: int, jobs: int, backend: str, speed_step: float) -> list[str]:
     """The ``aeroride sweep`` command line of the benchmark."""
     cmd = [sys.executable, "-m", "aeroride_cli", "sweep", "--jobs", str(jobs), "--quiet",
-           "--format", "csv", "--speed-step", f"{speed_step:g}"]
-    for p in GRID:
+           "--format", "csv", "--speed-step", f"{speed_step:g}", "--backend", backend]
+    for p in grid(n_setups):
         cmd += ["--param", p]
     for t in TRACKS:
         cmd += ["--track", t]
     return cmd
 
 
-def _children_cpu() -> float:
-    ru = resource.getrusage(resource.RUSAGE_CHILDREN)
-    return ru.ru_utime + ru.ru_stime
+def load() -> str:
+    """The 1, 5 and 15 minute load averages."""
+    try:
+        return "load {:.2f} {:.2f} {:.2f}".format(*os.getloadavg())
+    except OSError:  # pragma: no cover - not on every platform
+        return "load ?"
 
 
-def run_once(jobs: int, speed_step: float) -> tuple[float, float, str]:
-    """Wall time [s], CPU time of the process and its workers [s] and the CSV table.
+def run_once(cmd: list[str]) -> tuple[float, float, float, str]:
+    """Wall time [s], CPU time of the process and its workers [s], peak RSS [MB] and
+    the CSV table of one run.
 
-    The CPU time counts the worker processes once they have exited (loky workers of
-    the run exit with it).
+    From ``wait4``: on Linux the peak RSS is the largest of the process and its
+    reaped workers, and the CPU time includes the workers.
     """
-    cpu0 = _children_cpu()
+    import tempfile
+
+    with tempfile.TemporaryFile("w+") as out, tempfile.TemporaryFile("w+") as err:
+        t0 = time.perf_counter()
+        proc = subprocess.Popen(cmd, stdout=out, stderr=err, text=True)
+        _, status, ru = os.wait4(proc.pid, 0)
+        wall = time.perf_counter() - t0
+        proc.returncode = os.waitstatus_to_exitcode(status)
+        if proc.returncode != 0:
+            err.seek(0)
+            raise SystemExit(f"sweep failed (exit {proc.returncode}):\n{err.read()}")
+        out.seek(0)
+        table = out.read()
+    return wall, ru.ru_utime + ru.ru_stime, ru.ru_maxrss / 1024.0, table
+
+
+def baseline_seconds(speed_step: float) -> float:
+    """Wall time of the straightforward baseline (bench/bench_pmi.py) for the bundled
+    car on both circuits, in this process. [s]"""
+    sys.path.insert(0, str(Path(__file__).resolve().parent))
+    from bench_pmi import baseline_pmi
+
+    from aeroride_cli.io import load_setup, load_track, resolve_setup
+    from aeroride_cli.model.car import Settings
+
+    car = load_setup(resolve_setup(None))
+    settings = Settings(speed_step=speed_step / 3.6)
     t0 = time.perf_counter()
-    out = subprocess.run(sweep_command(jobs, speed_step), capture_output=True, text=True,
-                         check=False)
-    wall = time.perf_counter() - t0
-    if out.returncode != 0:
-        raise SystemExit(f"sweep failed (exit {out.returncode}):\n{out.stderr}")
-    return wall, _children_cpu() - cpu0, out.stdout
+    for t in TRACKS:
+        baseline_pmi(car, load_track(t), settings)
+    return time.perf_counter() - t0
 
 
 def main(argv: list[str] | None = None) -> int:
     """Run the benchmark and print the figures."""
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--setups", type=int, default=1000, help="setups (default 1000)")
     ap.add_argument("--jobs", type=int, nargs="+", default=[1, 2],
                     help="--jobs values to time (default: 1 2)")
+    ap.add_argument("--backend", nargs="+", default=["loky"], choices=["loky", "dask"],
+                    help="backends (default loky); dask runs the --jobs values above 1")
     ap.add_argument("--repeat", type=int, default=1, help="runs per --jobs; best is kept")
     ap.add_argument("--speed-step", type=float, default=2.5, help="km/h (default 2.5)")
+    ap.add_argument("--baseline", action="store_true",
+                    help="also time the straightforward baseline (pip install control)")
     args = ap.parse_args(argv)
 
-    print(f"aeroride sweep benchmark: {N_SETUPS} setups (+ baseline) x {len(TRACKS)} circuits,"
-          f" speed step {args.speed_step:g} km/h, {os.cpu_count()} CPU(s)")
-    print("  " + " ".join(sweep_command(0, args.speed_step)[3:]).replace("--jobs 0 ", ""))
-    try:
-        load = " (load average {:.2f} {:.2f} {:.2f})".format(*os.getloadavg())
-    except OSError:  # pragma: no cover - not on every platform
-        load = ""
-    print(f"  machine{load}: figures are only meaningful on otherwise idle cores")
-    best: dict[int, float] = {}
-    tables: dict[int, str] = {}
-    for jobs in args.jobs:
-        times = []
-        cpus = []
-        for _ in range(args.repeat):
-            wall, cpu, table = run_once(jobs, args.speed_step)
-            times.append(wall)
-            cpus.append(cpu)
-            tables[jobs] = table
-        best[jobs] = min(times)
-        rows = table.count("\n") - 1
-        print(f"  --jobs {jobs:<3d} wall {best[jobs]:6.2f} s  cpu {min(cpus):6.2f} s  "
-              f"({rows} rows, {best[jobs] / (N_SETUPS + 1) * 1e3:.1f} ms wall per setup)")
-    first = tables[args.jobs[0]]
-    same = all(t == first for t in tables.values())
-    print(f"  tables identical for every --jobs: {'yes' if same else 'NO'}")
-    if 1 in best:
+    n_gaps_springs = grid(args.setups)
+    n = N_GAPS * max(1, math.ceil(args.setups / N_GAPS))
+    print(f"aeroride sweep benchmark: {n} setups (+ baseline) x {len(TRACKS)} circuits, "
+          f"speed step {args.speed_step:g} km/h, {os.cpu_count()} CPU(s)")
+    print("  --param " + " --param ".join(n_gaps_springs))
+    print("  figures are only meaningful on otherwise idle cores; load before each run")
+    best: dict[tuple[str, int], float] = {}
+    tables: dict[tuple[str, int], str] = {}
+    for backend in args.backend:
         for jobs in args.jobs:
-            if jobs != 1:
-                print(f"  ratio --jobs {jobs} / --jobs 1: {best[jobs] / best[1]:.2f} "
-                      f"(speed-up {best[1] / best[jobs]:.2f}x)")
-    if 2 in best:
-        verdict = "met" if best[2] < TARGET_S else "NOT met"
-        print(f"  target < {TARGET_S:g} s with --jobs 2: {verdict}")
+            if backend == "dask" and jobs == 1:
+                continue
+            times, cpus, rss = [], [], []
+            for _ in range(args.repeat):
+                before = load()
+                wall, cpu, peak, table = run_once(sweep_command(args.setups, jobs, backend,
+                                                             args.speed_step))
+                times.append(wall)
+                cpus.append(cpu)
+                rss.append(peak)
+                tables[backend, jobs] = table
+                print(f"  {backend:4s} --jobs {jobs:<3d} wall {wall:7.2f} s  cpu {cpu:7.2f} s  "
+                      f"peak RSS {peak:6.0f} MB  ({wall / (n + 1) * 1e3:.2f} ms wall per "
+                      f"setup; {before})", flush=True)
+            best[backend, jobs] = min(times)
+    first = next(iter(tables.values()))
+    same = all(t == first for t in tables.values())
+    rows = first.count("\n") - 1
+    print(f"  tables identical for every --jobs and backend ({rows} rows): "
+          f"{'yes' if same else 'NO'}")
+    one = best.get(("loky", 1))
+    two = best.get(("loky", 2))
+    if one is not None:
+        for (backend, jobs), t in best.items():
+            if (backend, jobs) != ("loky", 1):
+                print(f"  speed-up {backend} --jobs {jobs} against --jobs 1: {one / t:.2f}x")
+    if one is not None and two is not None and args.setups == 1000:
+        ok = one / two >= TARGET_SPEEDUP and two < TARGET_S
+        print(f"  target --jobs 2 >= {TARGET_SPEEDUP}x faster and < {TARGET_S:g} s: "
+              f"{'met' if ok else 'NOT met'} (on a busy machine this says nothing)")
+    if args.baseline:
+        before = load()
+        try:
+            base = baseline_seconds(args.speed_step)
+        except ImportError:
+            print("  baseline skipped: pip install control")
+        else:
+            fastest = min(best.values())
+            per = fastest / (n + 1)
+            print(f"  baseline (bench_pmi.py, both circuits, one setup): {base:.2f} s "
+                  f"({before}); ours {per * 1e3:.2f} ms per setup whole process: "
+                  f"{base / per:.0f}x (target {TARGET_BASELINE:g}x)")
     return 0 if same else 1
 
 

@@ -592,6 +592,36 @@ def test_sweep_names_excluded_speeds_with_reason(tmp_path: Path) -> None:
     assert "incomplete: floor contact " in table.stdout
 
 
+def test_csv_without_pandas_equals_the_pandas_table(tmp_path: Path) -> None:
+    """The sweep/batch CSV writer gives the text pandas' to_csv gives for the same frame,
+    with incomplete rows (empty cells for withheld numbers), a grid ('p1;p2' params,
+    'p=v;q=w' values) and excluded speeds; a CSV sweep does not import pandas."""
+    from aeroride_cli import cli_sweep
+    from aeroride_cli.report import tables
+
+    data = setup_to_dict(load_setup(Path(__file__).parent / "data" / "spec_example_car.yaml"))
+    path = tmp_path / "car.yaml"
+    path.write_text(yaml.safe_dump(data))
+    car = load_setup(path)
+    case = sweep.sweep_case(setup_to_dict(car), str(path),
+                            [("front_ride_height", [6.0, 7.0]), ("cm_scale", [0.98, 1.0])])
+    run = sweep.run_cases([case], SETTINGS, [load_track("circuit1")], n_jobs=1)
+    records = cli_sweep.sweep_records(run)
+    assert any(not r["complete"] for r in records) and any(r["complete"] for r in records)
+    for with_case, cols in ((False, (*cli_sweep.SWEEP_COLUMNS, *cli_sweep.SWEEP_EXTRA_COLUMNS)),
+                            (True, (*cli_sweep.BATCH_COLUMNS, *cli_sweep.SWEEP_EXTRA_COLUMNS))):
+        recs = cli_sweep.sweep_records(run, with_case=with_case)
+        assert cli_sweep._csv(recs, cols) == tables.to_csv(cli_sweep._frame(recs, cols, "csv"))
+    code = ("import sys; from aeroride_cli.cli import main; sys.argv = ['aeroride', 'sweep', "
+            "'--param', 'rear_gap=4,8', '-j', '1', '-q', '--format', 'csv', '--speed-step', "
+            "'20']\ntry:\n    main()\nexcept SystemExit:\n    pass\n"
+            "assert 'pandas' not in sys.modules, 'pandas imported'")
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                       timeout=120, env={**os.environ, "PYTHONPATH": str(Path.cwd())})
+    assert r.returncode == 0, r.stderr
+    assert r.stdout.startswith("car,track,param,value,pmi,")
+
+
 def test_sweep_exits_1_when_no_speed_is_valid(tmp_path: Path) -> None:
     """Issue 5: with floor contact over the whole track range for every setup, the sweep
     still prints its table (NaN PMI, excluded speeds named) and exits 1."""
