@@ -38,7 +38,12 @@ TARGET_RSS_MB = 400.0
 
 
 def grid(n_setups: int) -> tuple[str, str]:
-    """The ``--param`` options of an ``n_setups`` grid (a multiple of 40 or rounded up)."""
+    """The ``--param`` options of an ``n_setups`` grid (a multiple of 40 or rounded up).
+
+    The spring rates start at 101 N/mm: with 100:196:4, the setup rear_gap=1 mm,
+    rear_spring=184 N/mm has a root with damping ratio ~1.5e-8 at 62.5 km/h on which
+    the frequency-segment march of ``model/response.py`` does not end.
+    """
     n_springs = max(1, math.ceil(n_setups / N_GAPS))
     step = 100.0 / n_springs
     top = 101.0 + (n_springs - 1) * step
@@ -87,9 +92,9 @@ def run_once(cmd: list[str]) -> tuple[float, float, float, str]:
     return wall, ru.ru_utime + ru.ru_stime, ru.ru_maxrss / 1024.0, table
 
 
-def baseline_seconds(speed_step: float) -> float:
-    """Wall time of the straightforward baseline (bench/bench_pmi.py) for the bundled
-    car on both circuits, in this process. [s]"""
+def baseline_seconds(speed_step: float) -> tuple[float, float]:
+    """Wall and CPU time of the straightforward baseline (bench/bench_pmi.py) for the
+    bundled car on both circuits, in this process. [s]"""
     sys.path.insert(0, str(Path(__file__).resolve().parent))
     from bench_pmi import baseline_pmi
 
@@ -98,10 +103,10 @@ def baseline_seconds(speed_step: float) -> float:
 
     car = load_setup(resolve_setup(None))
     settings = Settings(speed_step=speed_step / 3.6)
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     for t in TRACKS:
         baseline_pmi(car, load_track(t), settings)
-    return time.perf_counter() - t0
+    return time.perf_counter() - t0, time.process_time() - c0
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -125,6 +130,7 @@ def main(argv: list[str] | None = None) -> int:
     print("  --param " + " --param ".join(n_gaps_springs))
     print("  figures are only meaningful on otherwise idle cores; load before each run")
     best: dict[tuple[str, int], float] = {}
+    best_cpu: dict[tuple[str, int], float] = {}
     tables: dict[tuple[str, int], str] = {}
     for backend in args.backend:
         for jobs in args.jobs:
@@ -143,6 +149,7 @@ def main(argv: list[str] | None = None) -> int:
                       f"peak RSS {peak:6.0f} MB  ({wall / (n + 1) * 1e3:.2f} ms wall per "
                       f"setup; {before})", flush=True)
             best[backend, jobs] = min(times)
+            best_cpu[backend, jobs] = min(cpus)
     first = next(iter(tables.values()))
     same = all(t == first for t in tables.values())
     rows = first.count("\n") - 1
@@ -161,15 +168,17 @@ def main(argv: list[str] | None = None) -> int:
     if args.baseline:
         before = load()
         try:
-            base = baseline_seconds(args.speed_step)
+            base, base_cpu = baseline_seconds(args.speed_step)
         except ImportError:
             print("  baseline skipped: pip install control")
         else:
-            fastest = min(best.values())
-            per = fastest / (n + 1)
-            print(f"  baseline (bench_pmi.py, both circuits, one setup): {base:.2f} s "
-                  f"({before}); ours {per * 1e3:.2f} ms per setup whole process: "
-                  f"{base / per:.0f}x (target {TARGET_BASELINE:g}x)")
+            per = min(best.values()) / (n + 1)
+            per_cpu = min(best_cpu.values()) / (n + 1)
+            print(f"  baseline (bench_pmi.py, both circuits, one setup): wall {base:.2f} s, "
+                  f"cpu {base_cpu:.2f} s ({before})")
+            print(f"  ours per setup, whole process: wall {per * 1e3:.2f} ms -> "
+                  f"{base / per:.0f}x, cpu {per_cpu * 1e3:.2f} ms -> {base_cpu / per_cpu:.0f}x "
+                  f"(target {TARGET_BASELINE:g}x)")
     return 0 if same else 1
 
 
