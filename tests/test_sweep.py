@@ -325,6 +325,20 @@ def test_chunk_size_from_the_cost_and_the_balance() -> None:
     assert sweep.chunk_size(1, n_speeds, 2) == 1
 
 
+def test_setup_count_for_the_early_pool_start() -> None:
+    """The pool is started from the options alone: 41 x 3 values, the default range (5)
+    of a --param without values, and 0 (no early start) for unreadable text."""
+    from aeroride_cli.cli_sweep import _estimated_setups
+
+    assert _estimated_setups(["rear_gap=0:20:0.5", "front_gap"], ["1,2,3"], None) == 123
+    assert _estimated_setups(["rear_gap"], [], None) == 5
+    assert _estimated_setups(["rear_gap=a:b"], [], None) == 0
+    assert _estimated_setups([], [], "paper") == 12
+    data = setup_to_dict(load_setup(resolve_setup(None)))
+    assert len(sweep.sweep_case(data, "x", [("rear_gap", [float(i) for i in range(41)]),
+                                            ("front_gap", None)]).variants) == 41 * 5
+
+
 def test_slim_results_carry_the_table_flags_not_the_trim(base: Any, tracks: list[Any]
                                                          ) -> None:
     """Without keep_trim the densities have no operating points (a fraction of the bytes
@@ -432,10 +446,15 @@ def test_bad_engine_options_exit_2(args: list[str]) -> None:
 # resume after a killed run
 
 
-def test_resume_after_kill_reuses_saved_points(tmp_path: Path) -> None:
+@pytest.mark.parametrize(("jobs", "values", "total"), [
+    ("1", "0:20:0.5", 41),          # rear_gap=6 is the baseline car itself
+    ("2", "0:20:0.125", 161),       # chunks of setups on 2 workers, saved as they return
+])
+def test_resume_after_kill_reuses_saved_points(tmp_path: Path, jobs: str, values: str,
+                                               total: int) -> None:
     out = tmp_path / "killed"
     store = out / sweep.CHECKPOINT_DIR
-    args = ["sweep", "--param", "rear_gap", "--values", "0:20:0.5", "-j", "1",
+    args = ["sweep", "--param", "rear_gap", "--values", values, "-j", jobs,
             "--format", "json", "-q", "--no-plots", *FAST]
     cmd = [sys.executable, "-m", "aeroride_cli", *args, "--out", str(out)]
     proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
@@ -451,7 +470,6 @@ def test_resume_after_kill_reuses_saved_points(tmp_path: Path) -> None:
     finally:
         proc.wait()
     saved = {p: (p.stat().st_ino, p.stat().st_mtime_ns) for p in store.glob("*.npz")}
-    total = 41                                    # rear_gap=6 is the baseline car itself
     assert 3 <= len(saved) < total
     assert not (out / "sweep.json").exists()      # nothing half-written
     again = subprocess.run(cmd, capture_output=True, text=True, timeout=120)
