@@ -246,7 +246,13 @@ class VarianceDensity:
     ride_height_front, ride_height_rear : (n,) ``sigma^2_h / G_d(n0)``. [m^2 / m^3]
     tyre_load_mean_front, tyre_load_mean_rear : (n,) mean axle tyre loads at the
         trims. [N]
+    trim_ride_height_front, trim_ride_height_rear : (n,) ride heights at the trims
+        (kept with or without ``trim``, for the clearance). [m]
     step : the analysis step. [m/s]
+    tyre_lift, bump_stop_tension : (n,) bool, the trim's flags (kept with or without
+        ``trim``)
+    trim : the operating points, or None when they were not kept (a sweep without
+        ``--out``: the tables need only the flags)
     """
 
     car: str
@@ -265,8 +271,26 @@ class VarianceDensity:
     ride_height_rear: FloatArray
     tyre_load_mean_front: FloatArray
     tyre_load_mean_rear: FloatArray
+    trim_ride_height_front: FloatArray
+    trim_ride_height_rear: FloatArray
     step: float
-    trim: TrimResult = field(repr=False)
+    tyre_lift: BoolArray
+    bump_stop_tension: BoolArray
+    trim: TrimResult | None = field(repr=False)
+
+    @property
+    def operating_points(self) -> TrimResult:
+        """:attr:`trim`, for plots and tables of the operating points.
+
+        Raises
+        ------
+        ValueError
+            When the density was computed without them (``keep_trim=False``).
+        """
+        if self.trim is None:
+            raise ValueError(f"the variance density of {self.car!r} was computed without "
+                             "its operating points (keep_trim=False)")
+        return self.trim
 
 
 def variance_density(car: Car, settings: Settings, tracks: tuple[Track, ...] = (),
@@ -281,13 +305,23 @@ def variance_density(car: Car, settings: Settings, tracks: tuple[Track, ...] = (
     return variance_density_at(car, settings, speeds)
 
 
-def variance_density_at(car: Car, settings: Settings, speeds: FloatArray) -> VarianceDensity:
+def variance_density_at(car: Car, settings: Settings, speeds: FloatArray,
+                        keep_trim: bool = True, trim: TrimResult | None = None
+                        ) -> VarianceDensity:
     """:func:`variance_density` at given increasing speeds [m/s] (a chunk of the grid).
 
     Every speed is trimmed independently (continuation in dynamic pressure), so the
     result at a speed does not depend on which other speeds are in the chunk.
+
+    Parameters
+    ----------
+    keep_trim : bool
+        Keep the operating points in the result (plots need them, tables do not).
+    trim : TrimResult, optional
+        The car's trim at ``speeds`` when already known (:func:`shared_trim`).
     """
-    trim = find_operating_point(car, speeds)
+    if trim is None:
+        trim = find_operating_point(car, speeds)
     full = linearize(car, trim)
     eig = eigen(full.A)
     modes_ = modal_analysis(full, car.a, car.b, eig)
@@ -299,11 +333,14 @@ def variance_density_at(car: Car, settings: Settings, speeds: FloatArray) -> Var
     return VarianceDensity(
         tyre_load_front=var[:, 2], tyre_load_rear=var[:, 3], ride_height_front=var[:, 4],
         ride_height_rear=var[:, 5], tyre_load_mean_front=trim.tyre_load_front,
-        tyre_load_mean_rear=trim.tyre_load_rear,
-        car=car.name, speed=np.asarray(speeds, dtype=float), pitch_moment=var[:, 0],
+        tyre_load_mean_rear=trim.tyre_load_rear, trim_ride_height_front=trim.ride_height_front,
+        trim_ride_height_rear=trim.ride_height_rear, car=car.name,
+        speed=np.asarray(speeds, dtype=float), pitch_moment=var[:, 0],
         aerobalance=var[:, 1], converged=trim.converged, floor_contact=trim.floor_contact,
         bump_stop_softening=trim.bump_stop_softening, unstable=modes_.any_unstable,
-        damping_ratio=modes_.damping_ratio, valid=valid, step=settings.speed_step, trim=trim)
+        damping_ratio=modes_.damping_ratio, valid=valid, step=settings.speed_step,
+        trim=trim if keep_trim else None, tyre_lift=trim.tyre_lift,
+        bump_stop_tension=trim.bump_stop_tension)
 
 
 def concat_densities(parts: list[VarianceDensity]) -> VarianceDensity:
@@ -311,12 +348,15 @@ def concat_densities(parts: list[VarianceDensity]) -> VarianceDensity:
     first = parts[0]
     arrays = {}
     for name in ("speed", "pitch_moment", "aerobalance", "converged", "floor_contact",
-                 "bump_stop_softening", "unstable", "damping_ratio", "valid",
-                 "tyre_load_front", "tyre_load_rear", "ride_height_front", "ride_height_rear",
-                 "tyre_load_mean_front", "tyre_load_mean_rear"):
+                 "bump_stop_softening", "unstable", "damping_ratio", "valid", "tyre_lift",
+                 "bump_stop_tension", "tyre_load_front", "tyre_load_rear", "ride_height_front",
+                 "ride_height_rear", "tyre_load_mean_front", "tyre_load_mean_rear",
+                 "trim_ride_height_front", "trim_ride_height_rear"):
         arrays[name] = np.concatenate([getattr(p, name) for p in parts])
-    trim = TrimResult(**{k: np.concatenate([getattr(p.trim, k) for p in parts])
-                         for k in TrimResult.__dataclass_fields__})
+    trim = None
+    if all(p.trim is not None for p in parts):
+        trim = TrimResult(**{k: np.concatenate([getattr(p.trim, k) for p in parts])
+                             for k in TrimResult.__dataclass_fields__})
     return VarianceDensity(car=first.car, step=first.step, trim=trim, **arrays)
 
 
@@ -478,7 +518,6 @@ def exclusion_reasons(vd: VarianceDensity) -> list[str]:
     :data:`EXCLUSION_REASONS` (the first that holds, in the order failed trim, floor
     contact, tyre lift, bump stop in tension, past the bump stop's monotonic range
     (``trim_failed``), not finite)."""
-    t = vd.trim
     out = []
     for i in range(vd.speed.size):
         if vd.valid[i]:
@@ -487,9 +526,9 @@ def exclusion_reasons(vd: VarianceDensity) -> list[str]:
             out.append("trim_failed")
         elif vd.floor_contact[i]:
             out.append("floor_contact")
-        elif t.tyre_lift[i]:
+        elif vd.tyre_lift[i]:
             out.append("tyre_lift")
-        elif t.bump_stop_tension[i]:
+        elif vd.bump_stop_tension[i]:
             out.append("bump_stop_tension")
         elif vd.bump_stop_softening[i]:
             out.append("trim_failed")
@@ -557,13 +596,12 @@ def index_from_density(vd: VarianceDensity, track: Track, road_class: str | None
     n_range = int(np.count_nonzero(sel_half))
     crossings = tuple(damping_crossings(v[sel_half], vd.damping_ratio[sel_half], lo, hi))
     rel = pmi_h / pmi - 1 if np.isfinite(pmi) and pmi > 0 else float("nan")
-    trim = vd.trim
     holding = road_holding(
         v, valid, step, lo, hi,
         tyre_load_var=(vd.tyre_load_front * gd0, vd.tyre_load_rear * gd0),
         ride_height_var=(vd.ride_height_front * gd0, vd.ride_height_rear * gd0),
         tyre_load_mean=(vd.tyre_load_mean_front, vd.tyre_load_mean_rear),
-        ride_height=(trim.ride_height_front, trim.ride_height_rear),
+        ride_height=(vd.trim_ride_height_front, vd.trim_ride_height_rear),
         damping_ratio=vd.damping_ratio)
     return withhold_incomplete(IndexResult(
         road_holding=holding,

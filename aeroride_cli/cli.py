@@ -585,8 +585,8 @@ def pmi(
             _warn(found[-1])
 
     in_range = (vd.speed >= track_.speed_min - 1e-9) & (vd.speed <= track_.speed_max + 1e-9)
-    measured = _measured(car_, vd.speed[in_range], vd.trim.ride_height_front[in_range],
-                         vd.trim.ride_height_rear[in_range], found)
+    measured = _measured(car_, vd.speed[in_range], vd.trim_ride_height_front[in_range],
+                         vd.trim_ride_height_rear[in_range], found)
     doc = tables.pmi_dict(result, settings, setup=str(path), track_file=str(track_path),
                           baseline=base.name if base is not None else None, warnings=found)
     doc.update(measured)

@@ -303,6 +303,84 @@ def test_jobs_1_and_2_bit_identical_and_each_car_once(base: Any, tracks: list[An
     assert len(one.cases[0].rows) == 7 * 2
 
 
+def test_chunked_tasks_give_the_points_of_one_task_per_setup(base: Any, tracks: list[Any]
+                                                             ) -> None:
+    """Chunks of any size, with trims shared inside them (damping and mass variants of
+    one car), give every point bit for bit as density_worker does one setup alone."""
+    data, src, _ = base
+    case = sweep.sweep_case(data, src, [("rear_damping", [3000.0, 3700.0]),
+                                        ("rear_gap", [4.0, 8.0]),
+                                        ("sprung_mass", [480.0, 520.0])])
+    speeds = sweep.analysis_speeds(SETTINGS, tuple(tracks), half_step=True, full_grid=False)
+    items = [(str(i), v.car) for i, v in enumerate(case.variants)]
+    alone = [sweep.density_worker(k, c, SETTINGS, speeds)[1] for k, c in items]
+    for size in (1, 3, len(items)):
+        sweep._TRIMS.clear()
+        got = [vd for i in range(0, len(items), size)
+               for _, vd in sweep.density_chunk(items[i:i + size], SETTINGS, speeds)]
+        for a, b in zip(alone, got, strict=True):
+            for name, x in sweep._density_arrays(a).items():
+                assert x.tobytes() == sweep._density_arrays(b)[name].tobytes(), (size, name)
+
+
+def test_chunk_size_from_the_cost_and_the_balance() -> None:
+    """About TASK_SECONDS of work per task, at least TASKS_PER_WORKER tasks per worker."""
+    n_speeds = 138
+    per_task = sweep.TASK_SECONDS / (sweep.SPEED_COST * n_speeds)
+    assert sweep.chunk_size(1000, n_speeds, 2) == int(np.ceil(per_task))
+    assert 10 <= sweep.chunk_size(1000, n_speeds, 2) <= 40      # tens per task
+    assert sweep.chunk_size(16, n_speeds, 2) == 2                # 8 tasks for 2 workers
+    assert sweep.chunk_size(1, n_speeds, 2) == 1
+
+
+def test_setup_count_for_the_early_pool_start() -> None:
+    """The pool is started from the options alone: 41 x 3 values, the default range (5)
+    of a --param without values, and 0 (no early start) for unreadable text."""
+    from aeroride_cli.cli_sweep import _estimated_setups
+
+    assert _estimated_setups(["rear_gap=0:20:0.5", "front_gap"], ["1,2,3"], None) == 123
+    assert _estimated_setups(["rear_gap"], [], None) == 5
+    assert _estimated_setups(["rear_gap=a:b"], [], None) == 0
+    assert _estimated_setups([], [], "paper") == 12
+    data = setup_to_dict(load_setup(resolve_setup(None)))
+    assert len(sweep.sweep_case(data, "x", [("rear_gap", [float(i) for i in range(41)]),
+                                            ("front_gap", None)]).variants) == 41 * 5
+
+
+def test_slim_results_carry_the_table_flags_not_the_trim(base: Any, tracks: list[Any]
+                                                         ) -> None:
+    """Without keep_trim the densities have no operating points (a fraction of the bytes
+    to send back) and give the same rows; with a store they are always kept."""
+    import pickle
+
+    data, src, _ = base
+    case = sweep.sweep_case(data, src, [("rear_gap", [0.0, 8.0])])
+    full = sweep.run_cases([case], SETTINGS, tracks, n_jobs=1)
+    slim = sweep.run_cases([case], SETTINGS, tracks, n_jobs=1, keep_trim=False)
+    _assert_same(full, slim)
+    vd_full = full.cases[0].densities[1][1]
+    vd_slim = slim.cases[0].densities[1][1]
+    assert vd_full.trim is not None and vd_slim.trim is None
+    assert np.array_equal(vd_slim.tyre_lift, vd_full.trim.tyre_lift)
+    assert np.array_equal(vd_slim.bump_stop_tension, vd_full.trim.bump_stop_tension)
+    # the operating points are not sent back (the density keeps the arrays the rows
+    # need, some of them shared with the trim when it is kept)
+    slim_bytes = pickle.dumps(vd_slim)
+    assert b"TrimResult" not in slim_bytes
+    assert len(slim_bytes) < 0.7 * len(pickle.dumps(vd_full))
+
+
+def test_jobs_1_2_3_identical_with_chunks(base: Any, tracks: list[Any]) -> None:
+    """Enough setups for several chunks per worker: every --jobs gives the same rows."""
+    data, src, _ = base
+    case = sweep.sweep_case(data, src, [("rear_gap", [2.0, 4.0, 8.0, 10.0]),
+                                        ("front_damping", [2500.0, 3200.0, 4000.0])])
+    one = sweep.run_cases([case], SETTINGS, tracks, n_jobs=1, keep_trim=False)
+    for jobs in (2, 3):
+        _assert_same(one, sweep.run_cases([case], SETTINGS, tracks, n_jobs=jobs,
+                                          keep_trim=False))
+
+
 def test_equal_variants_are_computed_once(base: Any, tracks: list[Any]) -> None:
     data, src, _ = base
     case = sweep.sweep_case(data, src, [("rear_gap", [6.0, 6.0, 8.0])])
@@ -336,6 +414,25 @@ def test_dask_local_cluster_gives_the_same_table() -> None:
     assert on_dask == local
 
 
+def test_dask_two_process_cluster_gives_the_table_of_jobs_1() -> None:
+    """A LocalCluster of 2 worker processes (one thread each) gets the chunks by
+    client.map; the table equals the in-process one, and the in-process dask cluster
+    (no --scheduler) too."""
+    distributed = pytest.importorskip("dask.distributed")
+    args = ["sweep", "--param", "rear_gap=2,4,8,10", "--param", "front_damping=2500,4000",
+            "--format", "csv", "-q", *FAST]
+    local = run_cli(*args, "-j", "1")
+    assert local.exit_code == 0, local.stderr
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                                  host="127.0.0.1", dashboard_address=None) as cluster:
+        on_dask = run_cli(*args, "--scheduler", cluster.scheduler_address)
+    assert on_dask.exit_code == 0, on_dask.stderr
+    assert on_dask.stdout == local.stdout
+    own = run_cli(*args, "--backend", "dask", "-j", "2")
+    assert own.exit_code == 0, own.stderr
+    assert own.stdout == local.stdout
+
+
 def test_pmi_speed_chunks_on_dask_equal_in_process(base: Any, tracks: list[Any]) -> None:
     pytest.importorskip("dask.distributed")
     _, _, car = base
@@ -361,10 +458,15 @@ def test_bad_engine_options_exit_2(args: list[str]) -> None:
 # resume after a killed run
 
 
-def test_resume_after_kill_reuses_saved_points(tmp_path: Path) -> None:
+@pytest.mark.parametrize(("jobs", "values", "total"), [
+    ("1", "0:20:0.5", 41),          # rear_gap=6 is the baseline car itself
+    ("2", "0:20:0.125", 161),       # chunks of setups on 2 workers, saved as they return
+])
+def test_resume_after_kill_reuses_saved_points(tmp_path: Path, jobs: str, values: str,
+                                               total: int) -> None:
     out = tmp_path / "killed"
     store = out / sweep.CHECKPOINT_DIR
-    args = ["sweep", "--param", "rear_gap", "--values", "0:20:0.5", "-j", "1",
+    args = ["sweep", "--param", "rear_gap", "--values", values, "-j", jobs,
             "--format", "json", "-q", "--no-plots", *FAST]
     cmd = [sys.executable, "-m", "aeroride_cli", *args, "--out", str(out)]
     proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
@@ -380,7 +482,6 @@ def test_resume_after_kill_reuses_saved_points(tmp_path: Path) -> None:
     finally:
         proc.wait()
     saved = {p: (p.stat().st_ino, p.stat().st_mtime_ns) for p in store.glob("*.npz")}
-    total = 41                                    # rear_gap=6 is the baseline car itself
     assert 3 <= len(saved) < total
     assert not (out / "sweep.json").exists()      # nothing half-written
     again = subprocess.run(cmd, capture_output=True, text=True, timeout=120)
@@ -519,6 +620,36 @@ def test_sweep_names_excluded_speeds_with_reason(tmp_path: Path) -> None:
     table = run_cli("sweep", str(path), "--param", "front_ride_height", "--values", "6,7",
                     "--track", "circuit1", "--speed-step", "10", "--jobs", "1", "--quiet")
     assert "incomplete: floor contact " in table.stdout
+
+
+def test_csv_without_pandas_equals_the_pandas_table(tmp_path: Path) -> None:
+    """The sweep/batch CSV writer gives the text pandas' to_csv gives for the same frame,
+    with incomplete rows (empty cells for withheld numbers), a grid ('p1;p2' params,
+    'p=v;q=w' values) and excluded speeds; a CSV sweep does not import pandas."""
+    from aeroride_cli import cli_sweep
+    from aeroride_cli.report import tables
+
+    data = setup_to_dict(load_setup(Path(__file__).parent / "data" / "spec_example_car.yaml"))
+    path = tmp_path / "car.yaml"
+    path.write_text(yaml.safe_dump(data))
+    car = load_setup(path)
+    case = sweep.sweep_case(setup_to_dict(car), str(path),
+                            [("front_ride_height", [6.0, 7.0]), ("cm_scale", [0.98, 1.0])])
+    run = sweep.run_cases([case], SETTINGS, [load_track("circuit1")], n_jobs=1)
+    records = cli_sweep.sweep_records(run)
+    assert any(not r["complete"] for r in records) and any(r["complete"] for r in records)
+    for with_case, cols in ((False, (*cli_sweep.SWEEP_COLUMNS, *cli_sweep.SWEEP_EXTRA_COLUMNS)),
+                            (True, (*cli_sweep.BATCH_COLUMNS, *cli_sweep.SWEEP_EXTRA_COLUMNS))):
+        recs = cli_sweep.sweep_records(run, with_case=with_case)
+        assert cli_sweep._csv(recs, cols) == tables.to_csv(cli_sweep._frame(recs, cols, "csv"))
+    code = ("import sys; from aeroride_cli.cli import main; sys.argv = ['aeroride', 'sweep', "
+            "'--param', 'rear_gap=4,8', '-j', '1', '-q', '--format', 'csv', '--speed-step', "
+            "'20']\ntry:\n    main()\nexcept SystemExit:\n    pass\n"
+            "assert 'pandas' not in sys.modules, 'pandas imported'")
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                       timeout=120, env={**os.environ, "PYTHONPATH": str(Path.cwd())})
+    assert r.returncode == 0, r.stderr
+    assert r.stdout.startswith("car,track,param,value,pmi,")
 
 
 def test_sweep_exits_1_when_no_speed_is_valid(tmp_path: Path) -> None:
