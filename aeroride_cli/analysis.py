@@ -39,7 +39,7 @@ BoolArray = NDArray[np.bool_]
 
 #: Outputs whose variance density is integrated into an index.
 INDEX_OUTPUTS = ("pitch_moment", "aerobalance")
-#: Outputs of the road-holding and clearance metrics (model-spec section 9), evaluated
+#: Outputs of the road-holding and clearance metrics (docs/model.md), evaluated
 #: in the same frequency integral as the index outputs.
 ROAD_HOLDING_OUTPUTS = ("tyre_load_front", "tyre_load_rear", "ride_height_front",
                         "ride_height_rear")
@@ -123,7 +123,7 @@ def trace_speeds(track: Track, step: float) -> FloatArray:
 
 @dataclass(frozen=True)
 class TimeWeighted:
-    """Lap-time-weighted indices of a track with a logged lap (model-spec section 9).
+    """Lap-time-weighted indices of a track with a logged lap (docs/model.md).
 
     Attributes
     ----------
@@ -295,7 +295,7 @@ class VarianceDensity:
 
 def variance_density(car: Car, settings: Settings, tracks: tuple[Track, ...] = (),
                      full_grid: bool = False) -> VarianceDensity:
-    """Trim, linearise and integrate over frequency, once for a car (model-spec section 6).
+    """Trim, linearise and integrate over frequency, once for a car (docs/model.md).
 
     The speeds are those the tracks' indices need (grid speeds inside each range,
     the range ends, and the half-step speeds inside the ranges); with
@@ -392,7 +392,7 @@ class IndexResult:
     baseline_grid_dependent : the baseline's index is grid-dependent (after
         :func:`normalise`).
     road_holding : tyre-load, ride-height, clearance and damping metrics of the range
-        (model-spec section 9); its scalars are None when a speed is excluded.
+        (docs/model.md); its scalars are None when a speed is excluded.
     road_holding_normalised : ``{metric}_normalised`` ratios to a baseline (with
         :func:`normalise`).
     """

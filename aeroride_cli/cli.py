@@ -641,7 +641,7 @@ def pmi(
             raise GateError(f"{what} {gated:.6g} is above --fail-above {fail_above:g}")
 
 
-#: Keys of ``pmi`` with a track's logged lap (model-spec section 9 lap weighting).
+#: Keys of ``pmi`` with a track's logged lap (docs/model.md).
 TIME_WEIGHTED_KEYS = ("pmi_time_weighted", "abi_time_weighted")
 
 

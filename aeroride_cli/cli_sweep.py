@@ -32,7 +32,7 @@ __all__ = ["BATCH_COLUMNS", "SWEEP_COLUMNS", "register", "sweep_records"]
 
 KMH = 3.6
 
-#: Columns of ``aeroride sweep`` (interface-spec), then extra columns.
+#: Columns of ``aeroride sweep`` (docs/cli.md), then extra columns.
 SWEEP_COLUMNS: tuple[str, ...] = (
     "car", "track", "param", "value", "pmi", "pmi_normalised", "abi", "abi_normalised",
     "unstable_speeds_kmh", "floor_contact_speeds_kmh",

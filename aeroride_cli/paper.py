@@ -2,7 +2,7 @@
 
 The paper's Formula 3 car (Marchesin et al., *High downforce race car vertical dynamics:
 aerodynamic index*, Vehicle System Dynamics 2017) is confidential, but the paper
-publishes how it behaves (``docs/model-spec.md`` section 8). This module
+publishes how it behaves (``docs/paper-reproduction.md``). This module
 
 - evaluates those published observations ("markers") on a car, returning a
   :class:`MarkerResult` with the paper's value, ours, the tolerance and pass/fail;
@@ -190,7 +190,7 @@ def variant_setup(setup: Mapping[str, Any], key: str) -> dict[str, Any]:
     Parameters
     ----------
     setup : mapping
-        The baseline setup (interface-spec keys, file units).
+        The baseline setup (the documented keys, file units).
     key : str
         A :data:`VARIANTS` key.
 

@@ -2,7 +2,7 @@
 """Reproducible fit of the reference Formula 3 car to the paper's published behaviour.
 
 The paper's car data (Marchesin et al., Vehicle System Dynamics 2017) is confidential;
-what it publishes are observations of that car (``docs/model-spec.md`` section 8). This
+what it publishes are observations of that car (``docs/paper-reproduction.md``). This
 script finds a physically plausible Formula 3 setup that reproduces as many of them as
 possible and writes it as ``setups/f3-baseline.yaml`` (with the Fig. 12 variants in
 ``setups/paper/``).
@@ -183,7 +183,7 @@ def _round(x: float, digits: int = 6) -> float:
 
 
 def setup_from(x: np.ndarray) -> dict[str, Any]:
-    """The setup mapping (file units, interface-spec keys) of a parameter vector."""
+    """The setup mapping (file units, the keys of docs/setup-format.md) of a parameter vector."""
     d = {n: _round(float(v)) for n, v in zip(NAMES, x, strict=True)}
     d["sprung_mass"] = _round(d["total_mass"] - 2 * (d["front.unsprung_mass"]
                                                      + d["rear.unsprung_mass"]))
@@ -438,7 +438,7 @@ HEADER = """\
 # aeroride reference car: a Formula 3 car (Dallara F312 class) calibrated to the
 # published behaviour of the paper's car (Marchesin, Barbosa, Gadola, Chindamo, High
 # downforce race car vertical dynamics: aerodynamic index, Vehicle System Dynamics
-# 2017, doi:10.1080/00423114.2017.1413196; docs/model-spec.md section 8).
+# 2017, doi:10.1080/00423114.2017.1413196; docs/paper-reproduction.md).
 #
 # The paper's car data is confidential. This car is NOT the paper's: it is the result
 # of scripts/calibrate_f3.py (a bounded least-squares fit of these values to the
@@ -469,12 +469,12 @@ HEADER = """\
 #   trajectory at most 3.8 (ground effect), sensitivities under 0.05 per mm.
 # - diffuser stall near 20 mm rear ride height (paper, Fig. 2 and section 3.1).
 #
-# Units: the setup-sheet units of docs/interface-spec.md (mm, N/mm, kg, per corner).
+# Units: the setup-sheet units of docs/setup-format.md (mm, N/mm, kg, per corner).
 """
 
 
 def yaml_text(setup: dict[str, Any]) -> str:
-    """The setup as commented YAML (keys of docs/interface-spec.md)."""
+    """The setup as commented YAML (keys of docs/setup-format.md)."""
     s = setup
     f, r, a = s["front"], s["rear"], s["aero"]
     total = s["sprung_mass"] + 2 * (f["unsprung_mass"] + r["unsprung_mass"])

@@ -1,7 +1,7 @@
 # aeroride reference car: a Formula 3 car (Dallara F312 class) calibrated to the
 # published behaviour of the paper's car (Marchesin, Barbosa, Gadola, Chindamo, High
 # downforce race car vertical dynamics: aerodynamic index, Vehicle System Dynamics
-# 2017, doi:10.1080/00423114.2017.1413196; docs/model-spec.md section 8).
+# 2017, doi:10.1080/00423114.2017.1413196; docs/paper-reproduction.md).
 #
 # The paper's car data is confidential. This car is NOT the paper's: it is the result
 # of scripts/calibrate_f3.py (a bounded least-squares fit of these values to the
@@ -32,7 +32,7 @@
 #   trajectory at most 3.8 (ground effect), sensitivities under 0.05 per mm.
 # - diffuser stall near 20 mm rear ride height (paper, Fig. 2 and section 3.1).
 #
-# Units: the setup-sheet units of docs/interface-spec.md (mm, N/mm, kg, per corner).
+# Units: the setup-sheet units of docs/setup-format.md (mm, N/mm, kg, per corner).
 # Total mass 550.1 kg with driver, 45.2 % on the front axle.
 name: F3 baseline
 sprung_mass: 506.353         # kg, with driver and fuel (total fitted, 550-565)

@@ -6,7 +6,7 @@ from aeroride_cli.model.car import AeroMap, Axle, Car, Poly2
 
 
 def test_aero(reference: str = "road", scale: float = 1.0) -> AeroMap:
-    """A ground-effect map like the interface-spec example (ride heights in mm)."""
+    """A ground-effect map like the docs/cli.md example (ride heights in mm)."""
     return AeroMap(
         reference_area=1.0,
         cz=Poly2.from_mm(c0=2.8 * scale, hf=-0.02 * scale, hr=0.02 * scale, hr2=-0.0005 * scale),

@@ -1,6 +1,6 @@
-"""Converged index by construction (issue 4, model-spec section 6).
+"""Converged index by construction (issue 4, docs/model.md).
 
-Sources: model-spec section 6 (doubling the frequency resolution changes sigma^2 by
+Sources: docs/model.md (doubling the frequency resolution changes sigma^2 by
 < 0.1 %; halving the speed step changes PMI by well under 1 % on a setup stable with
 margin; near a zero crossing of a damping ratio sigma^2 grows like 1/|zeta| and the
 index depends on the grid).

@@ -1,6 +1,6 @@
 """Wiring of the ``aeroride`` command line (Typer ``CliRunner``).
 
-These tests check the contract of docs/interface-spec.md (command names, options,
+These tests check the contract of docs/cli.md (command names, options,
 columns, JSON keys, exit statuses), not the physics; most use ``--speed-step 10`` to
 stay fast.
 """

@@ -390,7 +390,9 @@ def test_docs_refer_only_to_files_in_the_project() -> None:
 
 
 def test_docs_do_not_point_outside_the_project() -> None:
-    for path in PRODUCT_DOCS:
+    package = sorted((ROOT / "aeroride_cli").rglob("*.py"))
+    bundled = sorted((ROOT / "setups").rglob("*.yaml")) + sorted((ROOT / "tracks").glob("*"))
+    for path in [*PRODUCT_DOCS, *package, *bundled]:
         text = path.read_text().lower()
         for word in ("interface-spec", "model-spec", "shared/docs"):
             assert word not in text, f"{path.name} mentions {word}"

@@ -118,7 +118,7 @@ def test_aero_fit_recovers_an_exact_cubic_and_reports_zero_error() -> None:
 
 
 def test_aero_fit_error_definition() -> None:
-    """max_pct / rms_pct are max and RMS of 100 |fit - C| / |C| (model-spec section 10),
+    """max_pct / rms_pct are max and RMS of 100 |fit - C| / |C| (docs/model.md),
     recomputed by hand from an independent solve; ab's error from ab = 1 + cm / cz."""
     d = noisy_map(5)
     f, r = d["front_ride_height_mm"], d["rear_ride_height_mm"]

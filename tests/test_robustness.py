@@ -26,7 +26,7 @@ from aeroride_cli.sanity import check_car, rest_modes
 from tests.outputs import read_csv, strict_json
 
 FAST = ["--speed-step", "20"]
-#: A fixed, ordinary car (the interface-spec example with 500 kg sprung mass): the tests
+#: A fixed, ordinary car (the docs/cli.md example with 500 kg sprung mass): the tests
 #: do not follow recalibrations of the bundled setup.
 BASE_YAML = """\
 name: F3 test car

@@ -40,7 +40,7 @@ def base() -> tuple[dict[str, Any], str, Car]:
 
 @pytest.fixture(scope="module")
 def spec_car() -> dict[str, Any]:
-    """The interface-spec example car: its numbers fix the expected defaults below."""
+    """The docs/cli.md example car: its numbers fix the expected defaults below."""
     return setup_to_dict(load_setup(Path(__file__).parent / "data" / "spec_example_car.yaml"))
 
 

@@ -1,5 +1,5 @@
 """Aerodynamic maps, loads and their ride-height derivatives (paper eqs. 7-11,
-model-spec section 2).
+docs/model.md).
 
 Sign convention: ``C_z > 0`` is downforce; ``C_m`` is the pitch moment coefficient
 about the front axle contact line, so the rear axle carries ``-C_m q S`` and the
@@ -127,7 +127,7 @@ def axle_loads(aero: AeroMap, speed: ArrayLike, hf: ArrayLike, hr: ArrayLike
                ) -> tuple[FloatArray, FloatArray]:
     """Aerodynamic downforce carried by the front and rear axle. [N]
 
-    ``F_ar = -q S C_m``, ``F_af = q S (C_z + C_m)`` (model-spec section 2).
+    ``F_ar = -q S C_m``, ``F_af = q S (C_z + C_m)`` (docs/model.md).
 
     Parameters
     ----------

@@ -1,4 +1,4 @@
-"""Nonlinear equations of motion of the 4-DoF half car (model-spec section 3).
+"""Nonlinear equations of motion of the 4-DoF half car (docs/model.md).
 
 State ``x = [z_s, theta, z_uf, z_ur, z_s', theta', z_uf', z_ur']``: increments from
 the static (V = 0) equilibrium, ``z`` up, ``theta`` nose-up. Used for time-domain
@@ -58,7 +58,7 @@ def aero_loads(car: Car, x: FloatArray, z_rf: float, z_rr: float,
 
 def state_derivative(car: Car, x: FloatArray, z_rf: float, z_rr: float,
                      speed: float) -> FloatArray:
-    """Right-hand side ``dx/dt`` of the nonlinear equations (model-spec section 3).
+    """Right-hand side ``dx/dt`` of the nonlinear equations (docs/model.md).
 
     Parameters
     ----------

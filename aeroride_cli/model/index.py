@@ -1,5 +1,5 @@
 """Pitch moment index (PMI) and aerobalance index (ABI) over a circuit's speed range
-(paper section 4, Fig. 9; model-spec section 6).
+(paper section 4, Fig. 9; docs/model.md).
 
 ``PMI = integral_{V_min}^{V_max} sigma^2_M(V) dV`` by the trapezoidal rule on the
 analysis grid: grid speeds ``0, s, 2s, ...`` inside ``[V_min, V_max]`` plus ``V_min``
@@ -79,7 +79,7 @@ def damping_crossings(speed: FloatArray, damping_ratio: FloatArray, v_min: float
 
 def time_weights(time: ArrayLike, speed: ArrayLike, step: float
                  ) -> tuple[FloatArray, FloatArray]:
-    """Time at each grid speed of a logged lap (model-spec section 9 lap weighting).
+    """Time at each grid speed of a logged lap (docs/model.md).
 
     Each interval ``[t_k, t_k+1]`` adds its duration to the grid speed (a multiple of
     ``step``) nearest to its mean speed ``(v_k + v_k+1) / 2``; a tie goes to the lower
@@ -117,7 +117,7 @@ def time_weights(time: ArrayLike, speed: ArrayLike, step: float
 
 def time_weighted(grid_speed: FloatArray, fraction: FloatArray, speed: FloatArray,
                   density: FloatArray, valid: BoolArray) -> tuple[float, FloatArray]:
-    """``sum_i w_i density(V_i)`` over the weighted grid speeds (model-spec section 9).
+    """``sum_i w_i density(V_i)`` over the weighted grid speeds (docs/model.md).
 
     Parameters
     ----------

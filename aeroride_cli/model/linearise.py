@@ -1,4 +1,4 @@
-"""Analytic linearisation at every trim (paper section 3.2, model-spec section 5).
+"""Analytic linearisation at every trim (paper section 3.2, docs/model.md).
 
 ``dx/dt = A x + B_f z_rf + B_r z_rr``, ``y = C x + D_f z_rf + D_r z_rr`` with state
 ``x = [z_s, theta, z_uf, z_ur, z_s', theta', z_uf', z_ur']`` (increments from the

@@ -1,4 +1,4 @@
-"""Road holding, clearance and stability margin beside the index (model-spec section 9).
+"""Road holding, clearance and stability margin beside the index (docs/model.md).
 
 Every metric uses the speeds and the trapezoidal rule of the pitch moment index
 (:mod:`aeroride_cli.model.index`): the grid speeds inside the circuit's range plus the

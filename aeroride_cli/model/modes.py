@@ -1,5 +1,5 @@
 """Eigen-analysis of the linear models: frequency, damping, naming by mode shape
-(model-spec section 5).
+(docs/model.md).
 
 A mode is *sprung* when ``|v_zbf| + |v_zbr| > |v_zuf| + |v_zur|`` (body points
 ``v_zbf = v_zs + a v_theta``, ``v_zbr = v_zs - b v_theta``); of the two sprung modes

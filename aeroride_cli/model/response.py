@@ -1,5 +1,5 @@
 """Frequency response with the exact wheelbase delay and the converged variance
-integral (model-spec section 6).
+integral (docs/model.md).
 
 ``H(j w) = C (j w I - A)^-1 (B_f + B_r e^(-j w tau)) + D_f + D_r e^(-j w tau)``
 
@@ -166,7 +166,7 @@ def integration_segments(form: ModalForm, band: tuple[float, float], refine: int
                          ) -> tuple[IntArray, FloatArray, FloatArray]:
     """Frequency segments per speed for the variance integral.
 
-    Every segment obeys three width bounds at once (model-spec section 6):
+    Every segment obeys three width bounds at once (docs/model.md):
 
     - near each root with damped frequency ``f_d`` and half-power half-width
       ``g = |Re(lambda)| / 2 pi``, the segment ends lie on ``f_d +/- g {0, 1, 4, 16, ...}``
@@ -278,7 +278,7 @@ def variance_density(model: LinearModel, gd0: float, band: tuple[float, float] =
     """Variance of every output at each speed over an ISO 8608 road.
 
     ``sigma^2(V) = integral_f1^f2 |H(j 2 pi f)|^2 G_zr(f; V) df`` with
-    ``G_zr(f; V) = G_d(n0) (f / (V n0))^-w / V`` (model-spec section 6).
+    ``G_zr(f; V) = G_d(n0) (f / (V n0))^-w / V`` (docs/model.md).
 
     Parameters
     ----------

@@ -1,4 +1,4 @@
-"""ISO 8608 road roughness and the wheelbase delay (model-spec section 2).
+"""ISO 8608 road roughness and the wheelbase delay (docs/model.md).
 
 References
 ----------

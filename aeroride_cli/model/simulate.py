@@ -238,7 +238,7 @@ class Kernel:
 
     def derivative(self, *args: float) -> tuple[float, ...]:
         """``dx/dt`` of ``(z_s, theta, z_uf, z_ur, z_s', theta', z_uf', z_ur', z_rf, z_rr)``
-        (model-spec section 3), as halfcar.state_derivative (the wheel force and the maps
+        (docs/model.md), as halfcar.state_derivative (the wheel force and the maps
         of :meth:`_wheel` and :meth:`_maps` written out: this runs four times a step)."""
         zs, th, zuf, zur, vs, om, vuf, vur, zrf, zrr = args
         a, b = self.a, self.b

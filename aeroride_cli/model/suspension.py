@@ -1,4 +1,4 @@
-"""Spring, bump stop and damper at the wheel (paper eqs. 25-28, model-spec section 2).
+"""Spring, bump stop and damper at the wheel (paper eqs. 25-28, docs/model.md).
 
 References
 ----------

@@ -1,4 +1,4 @@
-"""Quasi-static trim across the speed grid (paper section 3.1, model-spec section 4).
+"""Quasi-static trim across the speed grid (paper section 3.1, docs/model.md).
 
 At each speed on a smooth road the aero axle loads are carried by suspension and
 tyres: ``F_wf(x_f) = F_af(h_f, h_r)``, ``F_wr(x_r) = F_ar(h_f, h_r)`` with tyre

@@ -5,7 +5,7 @@ default ``aeroride pmi`` output (a summary and JSON) starts without it.
 
 This is the output edge: the library works in SI; here speeds become km/h, lengths
 mm, angles degrees, frequencies Hz, and the column names and JSON keys of
-``docs/interface-spec.md`` are produced. Serialisation is deterministic: CSV floats
+``docs/cli.md`` are produced. Serialisation is deterministic: CSV floats
 are written with ``%.10g`` and JSON never contains NaN or Infinity (they become
 ``null``).
 """
@@ -69,7 +69,7 @@ MM = 1e3        # mm per m
 DEG = 180.0 / math.pi
 CSV_FLOAT_FORMAT = "%.10g"
 
-#: Columns of ``aeroride trim`` (interface-spec), then extra columns.
+#: Columns of ``aeroride trim`` (docs/cli.md), then extra columns.
 TRIM_COLUMNS: tuple[str, ...] = (
     "speed_kmh", "ride_height_front_mm", "ride_height_rear_mm", "tyre_deflection_front_mm",
     "tyre_deflection_rear_mm", "suspension_travel_front_mm", "suspension_travel_rear_mm",
@@ -81,7 +81,7 @@ TRIM_EXTRA_COLUMNS: tuple[str, ...] = (
     "converged", "bump_stop_softening", "status",
 )
 
-#: Columns of ``aeroride modes`` (interface-spec), then extra columns.
+#: Columns of ``aeroride modes`` (docs/cli.md), then extra columns.
 MODES_COLUMNS: tuple[str, ...] = ("speed_kmh", "mode", "frequency_hz", "damping_ratio",
                                   "unstable")
 MODES_EXTRA_COLUMNS: tuple[str, ...] = ("pole_real_per_s", "pole_imag_per_s", "status")
@@ -501,7 +501,7 @@ def _unstable_summary(doc: Mapping[str, Any]) -> str:
 def pmi_dict(index: IndexResult, settings: Settings, *, setup: str | None = None,
              track_file: str | None = None, baseline: str | None = None,
              warnings: Sequence[str] = ()) -> dict[str, Any]:
-    """The ``aeroride pmi`` JSON document (interface-spec keys plus extras).
+    """The ``aeroride pmi`` JSON document (the documented keys plus extras).
 
     Parameters
     ----------

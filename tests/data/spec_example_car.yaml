@@ -1,4 +1,4 @@
-# The interface-spec example car (the first bundled F3 car, before calibration): a
+# The setup-format example car (the first bundled F3 car, before calibration): a
 # fixed setup for tests whose expected values follow from the setup's numbers.
 # aeroride reference car: a plausible Formula 3 car (Dallara F312 class).
 #
@@ -6,10 +6,10 @@
 # confidential; this is a physically plausible stand-in, not a measured car:
 # FIA Formula 3 minimum mass about 550-565 kg with driver, 2.8 m wheelbase.
 # Here 500 kg sprung + 2 x 14 kg front + 2 x 16 kg rear unsprung = 560 kg.
-# Values start from the interface-spec example; they are to be recalibrated
-# against the paper's published observations (docs/model-spec.md section 8).
+# Values start from the setup-format example; they are to be recalibrated
+# against the paper's published observations (docs/paper-reproduction.md).
 #
-# Units: the setup-sheet units of docs/interface-spec.md (mm, N/mm, kg, per corner).
+# Units: the setup-sheet units of docs/setup-format.md (mm, N/mm, kg, per corner).
 name: F3 baseline
 sprung_mass: 500               # kg, whole car with driver and fuel
 pitch_inertia: 560             # kg m^2, sprung mass about its own CG

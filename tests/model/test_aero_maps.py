@@ -1,6 +1,6 @@
 """Aerobalance and pitch-moment maps, and the V -> 0 limit of the aero terms.
 
-Reference: the definitions of paper eqs. 10-11 / model-spec section 2:
+Reference: the definitions of paper eqs. 10-11 / docs/model.md:
 ``AB = 1 + C_m / C_z``, ``C_m = (AB - 1) C_z``, and dynamic pressure ``q = rho V^2/2``
 (every aero force and moment, and the induced-angle damping ``q S (L/V) ~ V``, vanish
 at V = 0).

@@ -2,7 +2,7 @@
 evaluation, the trim and the analytic linearisation.
 
 References: the polynomial written out term by term (no use of the monomial matrix),
-central finite differences of it and of the nonlinear equations of motion (model-spec
+central finite differences of it and of the nonlinear equations of motion (docs/model.md,
 sections 3 and 5), and the equilibrium of the nonlinear equations at the trim.
 """
 
@@ -116,7 +116,7 @@ def test_cubic_map_trim_is_an_equilibrium_of_the_nonlinear_equations(reference: 
 @pytest.mark.parametrize("reference", ["road", "inertial"])
 def test_cubic_map_linearisation_equals_central_difference_jacobian(reference: str,
                                                                     form: str) -> None:
-    """Paper eqs. 29-30 / model-spec section 5 with a degree-3 map: A, B, C, D equal
+    """Paper eqs. 29-30 / docs/model.md with a degree-3 map: A, B, C, D equal
     second-order central differences of halfcar.state_derivative and halfcar.outputs
     at 60-230 km/h to 1e-6 relative."""
     car = cubic_car(reference, form)

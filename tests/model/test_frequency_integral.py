@@ -1,6 +1,6 @@
-"""Convergence of the variance integral over frequency (model-spec section 6).
+"""Convergence of the variance integral over frequency (docs/model.md).
 
-Reference: model-spec section 6 ("doubling the frequency resolution changes sigma^2 by
+Reference: docs/model.md ("doubling the frequency resolution changes sigma^2 by
 < 0.1 %") and an independent integrator: scipy's adaptive ``quad`` (QUADPACK QAGS with
 breakpoints at the damped frequencies of the poles) applied to
 ``|H(j 2 pi f)|^2 G_zr(f; V)``, with ``H`` from a dense solve of

@@ -40,7 +40,7 @@ AERO = ("pitch_moment", "aerobalance", "cz")
 def with_aero_loads(car, model: LinearModel) -> tuple[LinearModel, tuple[str, ...]]:
     """The model with the aero axle loads appended as outputs.
 
-    ``F_ar = -M_a / L`` and ``F_af = q S C_z + M_a / L`` (model-spec section 2 axle
+    ``F_ar = -M_a / L`` and ``F_af = q S C_z + M_a / L`` (docs/model.md axle
     split), linear combinations of the ``cz`` and ``pitch_moment`` rows.
     """
     qs = aero.dynamic_pressure(model.speed, car.aero.air_density) * car.aero.reference_area
@@ -96,7 +96,7 @@ def test_central_difference_jacobian_of_road_inputs_and_state(setup) -> None:
 def test_road_reference_map_heights_do_not_depend_on_rear_road(setup) -> None:
     """With ``road``, ``h_r,eff`` loses ``z_rr`` (``h_r`` and the slope term cancel):
     every aero output has a zero rear road column in D; with ``inertial`` both
-    columns are zero (model-spec section 2: the ground is flat)."""
+    columns are zero (docs/model.md: the ground is flat)."""
     car, _, model = setup
     for name in AERO:
         d = model.D[:, model.output_index(name)]

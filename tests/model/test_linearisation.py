@@ -1,7 +1,7 @@
 """The analytic linearisation against numerical differentiation of the nonlinear model.
 
 Reference: the definition of the Jacobian, evaluated by second-order central
-differences of the nonlinear equations of motion and outputs (model-spec sections 3
+differences of the nonlinear equations of motion and outputs (docs/model.md
 and 5; paper section 3.2, eqs. 29-30) - no use of the analytic derivatives.
 """
 
@@ -39,7 +39,7 @@ def assert_rows_close(num: np.ndarray, ana: np.ndarray, rtol: float, what: str) 
 
 @pytest.mark.parametrize("reference", ["road", "inertial"])
 def test_paper_eq29_30_linearisation_equals_central_difference_jacobian(reference: str) -> None:
-    """Paper eqs. 29-30 / model-spec section 5: A, B, C, D are the exact Jacobians.
+    """Paper eqs. 29-30 / docs/model.md: A, B, C, D are the exact Jacobians.
 
     tests.cars.f3_like() with aero on, ride heights from the ``road`` and the
     ``inertial`` reference, at 60-230 km/h (every trim travel is more than 20 FD steps

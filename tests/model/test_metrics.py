@@ -81,7 +81,7 @@ def test_tyre_load_variance_and_cpli_quarter_car_closed_form() -> None:
 def test_mean_tyre_loads_equal_tyre_rate_times_trim_deflection() -> None:
     """Mean axle tyre load = static load (statics) + ``k_t`` x trim tyre deflection.
 
-    The tyre deflection is the trim solver's own unknown (model-spec section 4); the
+    The tyre deflection is the trim solver's own unknown (docs/model.md); the
     static loads follow from moments about the axles: ``W_f = g (m_s b / L + m_uf)``.
     Their sum is the whole weight plus the downforce.
     """

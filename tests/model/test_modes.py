@@ -1,6 +1,6 @@
 """Modal frequencies and damping ratios are those of the eigenvalues of A.
 
-Reference: model-spec section 5 (paper section 3.2): a mode is a root pair of ``A`` -
+Reference: docs/model.md (paper section 3.2): a mode is a root pair of ``A`` -
 a complex-conjugate pair ``lambda, conj(lambda)`` with natural frequency
 ``|lambda| / 2 pi`` and damping ratio ``-Re(lambda) / |lambda|``, or, overdamped, two
 real roots with ``w_n = sqrt(l1 l2)``, ``zeta = -(l1 + l2) / (2 w_n)``. The eigenvalues

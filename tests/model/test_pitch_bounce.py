@@ -45,7 +45,7 @@ def test_gillespie_1992_pitch_bounce_frequencies_stiff_tyre(
     """Gillespie (1992) ch. 5 pitch/bounce frequencies against the half car's sprung modes.
 
     Aero off, zero damping, tyres 1e10 N/m, two corners per axle with motion ratio
-    ``MR`` (wheel rate ``2 K / MR^2``, model-spec section 2). The two sprung modes
+    ``MR`` (wheel rate ``2 K / MR^2``, docs/model.md). The two sprung modes
     (front_end_bounce, rear_end_bounce, as a set) must match within 1e-4 relative: the
     unsprung masses on 1e10 N/m tyres move the sprung frequencies by ~1e-6.
     """

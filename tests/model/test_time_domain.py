@@ -1,6 +1,6 @@
 """The linear frequency response against time integration of the nonlinear model.
 
-Reference: the nonlinear equations of motion (model-spec section 3) integrated in time
+Reference: the nonlinear equations of motion (docs/model.md) integrated in time
 by scipy's ``solve_ivp`` under a small sinusoidal road with the exact wheelbase delay
 (paper eqs. 5-6). For a small amplitude the steady-state harmonic of the aero pitch
 moment must equal ``|H|`` of the linearisation about the trim (paper section 4).

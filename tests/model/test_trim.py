@@ -1,6 +1,6 @@
-"""Quasi-static trim (paper section 3.1, model-spec section 4).
+"""Quasi-static trim (paper section 3.1, docs/model.md).
 
-Reference: the force balances of model-spec section 4, evaluated here independently
+Reference: the force balances of docs/model.md, evaluated here independently
 from the component functions: ``F_wf(x_f) = F_af(h_f, h_r)``, ``F_wr(x_r) = F_ar(h_f, h_r)``,
 tyre deflections ``d = F_a / k_t`` and ``h = h0 - x - d``; and the equations of motion
 of section 3, whose accelerations vanish at an equilibrium.

@@ -1,6 +1,6 @@
 """Sharing one trim between setups that differ only in damping, masses or inertia.
 
-Reference: the trim equations of model-spec section 4, ``F_w(x) = q S L(h)`` with
+Reference: the trim equations of docs/model.md, ``F_w(x) = q S L(h)`` with
 ``h = h0 - x - F_w / k_t``, contain no damping, mass or inertia, so the suspension
 travels must be the same numbers; every quantity derived from the travels that does
 involve the masses or the CG position (tyre loads, the tyre-lift flag, heave, pitch) is
