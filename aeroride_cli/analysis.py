@@ -26,7 +26,7 @@ from aeroride_cli.model.index import (
     time_weights,
 )
 from aeroride_cli.model.linearise import OUTPUTS, LinearModel, linearize
-from aeroride_cli.model.metrics import METRICS, RoadHolding, road_holding
+from aeroride_cli.model.metrics import METRICS, RoadHolding, cpl_variation_time_weighted, road_holding
 from aeroride_cli.model.metrics import normalised as normalised_metrics
 from aeroride_cli.model.modes import Modes, eigen, modal_analysis
 from aeroride_cli.model.response import frequency_response, modal_form
@@ -69,10 +69,16 @@ EXCLUSION_REASONS: dict[str, str] = {
     "not_finite": "non-finite result",
 }
 
+#: The lap-time-weighted indices of a track with a logged lap (model-spec section 9):
+#: fields of :class:`IndexResult`, JSON keys and table columns.
+TIME_WEIGHTED: tuple[str, ...] = ("pmi_time_weighted", "abi_time_weighted",
+                                  "cpl_variation_front_time_weighted",
+                                  "cpl_variation_rear_time_weighted")
 #: Fields of :class:`IndexResult` that are numbers to compare; all of them are None
 #: when the index is incomplete (:func:`withhold_incomplete`).
 COMPARABLE_FIELDS: tuple[str, ...] = ("pmi", "abi", "pmi_half_step", "abi_half_step",
-                                      "pmi_normalised", "abi_normalised")
+                                      "pmi_normalised", "abi_normalised", *TIME_WEIGHTED,
+                                      *(f"{k}_normalised" for k in TIME_WEIGHTED))
 
 
 def analysis_speeds(settings: Settings, tracks: tuple[Track, ...] = (),
@@ -130,6 +136,8 @@ class TimeWeighted:
     pmi, abi : ``sum_i w_i sigma^2(V_i)``: the lap's mean-square pitch-moment
         [N^2 m^2] and aerobalance [-] fluctuation; NaN when a weighted speed has no
         valid result.
+    cpl_variation_front, cpl_variation_rear : ``sqrt(sum_i w_i sigma^2_dFt(V_i) /
+        F_t(V_i)^2)`` [-]; NaN likewise.
     speed, fraction : the weighted grid speeds [m/s] and their share of the lap time.
     missing : weighted speeds without a valid result. [m/s]
     lap_time : [s]
@@ -141,14 +149,17 @@ class TimeWeighted:
     fraction: FloatArray
     missing: FloatArray
     lap_time: float
+    cpl_variation_front: float = float("nan")
+    cpl_variation_rear: float = float("nan")
 
 
 def time_weighted_index(vd: VarianceDensity, track: Track, road_class: str | None = None
                         ) -> TimeWeighted | None:
-    """The time-weighted PMI and ABI of a track's logged lap, or None without a trace.
+    """The time-weighted indices of a track's logged lap, or None without a trace.
 
     ``vd`` must come from :func:`variance_density` with ``track`` among its tracks
-    (so every weighted grid speed was evaluated).
+    (so every weighted grid speed was evaluated). Uses only the per-speed arrays of
+    ``vd`` (variances, mean tyre loads, validity), not its trim.
     """
     trace = track.speed_trace
     if trace is None:
@@ -157,8 +168,13 @@ def time_weighted_index(vd: VarianceDensity, track: Track, road_class: str | Non
     grid, frac = time_weights(trace.time, trace.speed, vd.step)
     pm, missing = time_weighted(grid, frac, vd.speed, vd.pitch_moment * gd0, vd.valid)
     ab, _ = time_weighted(grid, frac, vd.speed, vd.aerobalance * gd0, vd.valid)
+    cf, _ = cpl_variation_time_weighted(grid, frac, vd.speed, vd.tyre_load_front * gd0,
+                                        vd.tyre_load_mean_front, vd.valid)
+    cr, _ = cpl_variation_time_weighted(grid, frac, vd.speed, vd.tyre_load_rear * gd0,
+                                        vd.tyre_load_mean_rear, vd.valid)
     return TimeWeighted(pmi=pm, abi=ab, speed=grid, fraction=frac, missing=missing,
-                        lap_time=float(trace.time[-1] - trace.time[0]))
+                        lap_time=float(trace.time[-1] - trace.time[0]),
+                        cpl_variation_front=cf, cpl_variation_rear=cr)
 
 
 def trim_sweep(car: Car, settings: Settings, tracks: tuple[Track, ...] = ()) -> TrimResult:
@@ -355,6 +371,13 @@ class IndexResult:
         (model-spec section 9); its scalars are None when a speed is excluded.
     road_holding_normalised : ``{metric}_normalised`` ratios to a baseline (with
         :func:`normalise`).
+    pmi_time_weighted, abi_time_weighted : with a logged lap, ``sum_i w_i sigma^2(V_i)``
+        over the lap's time fractions [N^2 m^2, -]; None without a trace or when
+        incomplete (a weighted speed without a valid result makes the index incomplete).
+    cpl_variation_front_time_weighted, cpl_variation_rear_time_weighted : with a logged
+        lap, ``sqrt(sum_i w_i sigma^2_dFt(V_i) / F_t(V_i)^2)`` [-]; None likewise.
+    pmi_time_weighted_normalised, ... : their ratios to a baseline (:func:`normalise`).
+    lap_time : duration of the logged lap [s]; None without a trace.
     """
 
     car: str
@@ -385,11 +408,24 @@ class IndexResult:
     baseline_grid_dependent: bool = False
     road_holding: RoadHolding | None = None
     road_holding_normalised: dict[str, float | None] | None = None
+    pmi_time_weighted: float | None = None
+    abi_time_weighted: float | None = None
+    cpl_variation_front_time_weighted: float | None = None
+    cpl_variation_rear_time_weighted: float | None = None
+    pmi_time_weighted_normalised: float | None = None
+    abi_time_weighted_normalised: float | None = None
+    cpl_variation_front_time_weighted_normalised: float | None = None
+    cpl_variation_rear_time_weighted_normalised: float | None = None
+    lap_time: float | None = None
 
     def metric(self, name: str) -> float | None:
-        """An index or metric by name: ``pmi``, ``abi``, a road-holding metric
+        """An index or metric by name: ``pmi``, ``abi``, a time-weighted index
+        (:data:`TIME_WEIGHTED`), a road-holding metric
         (:data:`aeroride_cli.model.metrics.METRICS`, SI) or its ``*_normalised`` ratio.
         None when undefined."""
+        if name in TIME_WEIGHTED or name in _TIME_WEIGHTED_RATIOS:
+            z: float | None = getattr(self, name)
+            return float(z) if z is not None and np.isfinite(z) else None
         if name in ("pmi", "abi"):
             x: float | None = getattr(self, name)
             return float(x) if x is not None and np.isfinite(x) else None
@@ -429,11 +465,15 @@ class IndexResult:
             out.append(f"{n} speed(s) excluded from the index ({code}): "
                        f"{EXCLUSION_REASONS[code]} at {text}")
         if not self.complete:
+            lap = ", the time-weighted indices" if self.lap_time is not None else ""
             out.append(f"incomplete index of {self.car!r} on {self.track!r} (coverage "
-                       f"{self.coverage * 100:.1f} %): pmi, abi and every normalised value "
-                       "are null; pmi_partial and abi_partial integrate the evaluated "
+                       f"{self.coverage * 100:.1f} %): pmi, abi{lap} and every normalised "
+                       "value are null; pmi_partial and abi_partial integrate the evaluated "
                        "speeds only and must not be compared")
         return out
+
+
+_TIME_WEIGHTED_RATIOS = frozenset(f"{k}_normalised" for k in TIME_WEIGHTED)
 
 
 def excluded_ranges(excluded: tuple[tuple[float, str], ...], step: float
@@ -518,7 +558,9 @@ def index_from_density(vd: VarianceDensity, track: Track, road_class: str | None
 
     A speed of the range (grid, range ends, half step) that is not valid is left out and
     listed with its reason (:func:`exclusion_reasons`); the index is then incomplete and
-    its comparable numbers are None (:func:`withhold_incomplete`).
+    its comparable numbers are None (:func:`withhold_incomplete`). With a logged lap
+    (``track.speed_trace``) the grid speeds the lap spends time at belong to the index
+    too (its time-weighted values weight them), inside the range or not.
 
     Parameters
     ----------
@@ -531,7 +573,8 @@ def index_from_density(vd: VarianceDensity, track: Track, road_class: str | None
     Raises
     ------
     ValueError
-        When the track's range ends are not among the analysis speeds.
+        When the track's range ends, or the grid speeds of its logged lap, are not
+        among the analysis speeds.
     """
     cls = (road_class or track.road_class).upper()
     gd0 = road_class_gd0(cls)
@@ -540,6 +583,10 @@ def index_from_density(vd: VarianceDensity, track: Track, road_class: str | None
         if not np.any(np.abs(v - end) < 1e-9):
             raise ValueError(f"track {track.name!r}: speed {end * 3.6:g} km/h is not among "
                              "the analysis speeds; include the track in variance_density")
+    weighted = time_weighted_index(vd, track, cls)
+    lap = np.zeros(v.size, dtype=bool)
+    if weighted is not None:
+        lap[_positions(v, weighted.speed, track)] = True
     pm = vd.pitch_moment * gd0
     ab = vd.aerobalance * gd0
     step = vd.step
@@ -552,9 +599,10 @@ def index_from_density(vd: VarianceDensity, track: Track, road_class: str | None
     sel = range_selection(v, step, lo, hi)
     sel_half = range_selection(v, step / 2, lo, hi)        # the step grid and the half step
     reasons = exclusion_reasons(vd)
+    used = sel_half | lap
     excluded = tuple((float(v[i]), reasons[i] or "not_finite")
-                     for i in np.flatnonzero(sel_half & ~valid))
-    n_range = int(np.count_nonzero(sel_half))
+                     for i in np.flatnonzero(used & ~valid))
+    n_range = int(np.count_nonzero(used))
     crossings = tuple(damping_crossings(v[sel_half], vd.damping_ratio[sel_half], lo, hi))
     rel = pmi_h / pmi - 1 if np.isfinite(pmi) and pmi > 0 else float("nan")
     trim = vd.trim
@@ -565,8 +613,14 @@ def index_from_density(vd: VarianceDensity, track: Track, road_class: str | None
         tyre_load_mean=(vd.tyre_load_mean_front, vd.tyre_load_mean_rear),
         ride_height=(trim.ride_height_front, trim.ride_height_rear),
         damping_ratio=vd.damping_ratio)
+    lap_values: dict[str, Any] = {}
+    if weighted is not None:
+        lap_values = {"lap_time": weighted.lap_time, **{
+            k: _finite_or_none(x) for k, x in zip(TIME_WEIGHTED, (
+                weighted.pmi, weighted.abi, weighted.cpl_variation_front,
+                weighted.cpl_variation_rear), strict=True)}}
     return withhold_incomplete(IndexResult(
-        road_holding=holding,
+        road_holding=holding, **lap_values,
         car=vd.car, track=track.name, speed_min=lo, speed_max=hi,
         road_class=cls, pmi=pmi, abi=abi, pmi_half_step=pmi_h, abi_half_step=abi_h,
         pmi_partial=pmi, abi_partial=abi, complete=not excluded,
@@ -580,8 +634,25 @@ def index_from_density(vd: VarianceDensity, track: Track, road_class: str | None
     ))
 
 
+def _finite_or_none(x: float) -> float | None:
+    return float(x) if np.isfinite(x) else None
+
+
+def _positions(speed: FloatArray, wanted: FloatArray, track: Track) -> NDArray[np.intp]:
+    """Positions of ``wanted`` speeds among the increasing analysis ``speed``s. [m/s]"""
+    tol = 1e-9 * max(1.0, float(np.max(wanted, initial=1.0)))
+    pos = np.clip(np.searchsorted(speed, wanted - tol), 0, max(speed.size - 1, 0))
+    bad = np.abs(speed[pos] - wanted) >= tol if speed.size else np.ones(wanted.size, bool)
+    if np.any(bad):
+        kmh = ", ".join(f"{x * 3.6:g}" for x in wanted[bad][:5])
+        raise ValueError(f"track {track.name!r}: the logged lap's speeds {kmh} km/h are not "
+                         "among the analysis speeds; include the track in variance_density")
+    return pos
+
+
 def normalise(result: IndexResult, baseline: IndexResult) -> IndexResult:
-    """``result`` with ``pmi_normalised = PMI / PMI_baseline`` (and ABI).
+    """``result`` with ``pmi_normalised = PMI / PMI_baseline`` (and ABI, the road-holding
+    metrics and, with a logged lap, the time-weighted indices).
 
     The ratios are None when either index is incomplete (or the baseline's is zero);
     ``grid_dependent`` is also true when the baseline's index is grid-dependent.
@@ -594,8 +665,10 @@ def normalise(result: IndexResult, baseline: IndexResult) -> IndexResult:
     holding = None
     if result.road_holding is not None and baseline.road_holding is not None:
         holding = normalised_metrics(result.road_holding, baseline.road_holding)
+    lap = {f"{k}_normalised": ratio(getattr(result, k), getattr(baseline, k))
+           for k in TIME_WEIGHTED}
     return withhold_incomplete(replace(
-        result, pmi_normalised=ratio(result.pmi, baseline.pmi),
+        result, **lap, pmi_normalised=ratio(result.pmi, baseline.pmi),
         abi_normalised=ratio(result.abi, baseline.abi),
         grid_dependent=result.grid_dependent or baseline.grid_dependent,
         baseline_grid_dependent=baseline.grid_dependent, road_holding_normalised=holding))
@@ -617,5 +690,5 @@ __all__ = ["OUTPUTS", "INDEX_OUTPUTS", "analysis_speeds", "trim_sweep", "modes",
            "variance_density_at", "concat_densities", "index_from_density", "IndexResult",
            "normalise", "pmi", "on_grid", "COMPARABLE_FIELDS", "EXCLUSION_REASONS",
            "excluded_ranges", "excluded_text", "exclusion_reasons", "withhold_incomplete",
-           "TimeWeighted", "time_weighted_index", "trace_speeds", "ROAD_HOLDING_OUTPUTS",
+           "TimeWeighted", "time_weighted_index", "TIME_WEIGHTED", "trace_speeds", "ROAD_HOLDING_OUTPUTS",
            "RoadHolding", "METRICS"]

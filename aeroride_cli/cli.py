@@ -591,7 +591,7 @@ def pmi(
                           baseline=base.name if base is not None else None, warnings=found)
     doc.update(measured)
     if weighted is not None:
-        doc.update(_time_weighted_doc(weighted, doc["warnings"]))
+        doc.update(_time_weighted_doc(result, base is not None))
     for w in doc["warnings"][len(found):]:
         _warn(w)
     if outdir is not None:
@@ -614,15 +614,12 @@ def pmi(
         typer.echo(tables.to_json(doc), nl=False)
     elif fmt is OutputFormat.csv:
         summary = tables.pmi_summary_table(doc)
-        for key in TIME_WEIGHTED_KEYS:
+        for key in (*TIME_WEIGHTED_KEYS, *(f"{k}_normalised" for k in TIME_WEIGHTED_KEYS)):
             if key in doc:
                 summary[key] = math.nan if doc[key] is None else doc[key]
         typer.echo(tables.to_csv(summary), nl=False)
     else:
-        text = tables.pmi_summary_text(doc)
-        if weighted is not None:
-            text += _time_weighted_text(doc)
-        typer.echo(text, nl=False)
+        typer.echo(tables.pmi_summary_text(doc), nl=False)
     _report_written(outdir)
     if fail_above is not None:
         gated = result.pmi_normalised if base is not None else result.pmi
@@ -642,32 +639,20 @@ def pmi(
 
 
 #: Keys of ``pmi`` with a track's logged lap (model-spec section 9 lap weighting).
-TIME_WEIGHTED_KEYS = ("pmi_time_weighted", "abi_time_weighted")
+TIME_WEIGHTED_KEYS = ("pmi_time_weighted", "abi_time_weighted",
+                      "cpl_variation_front_time_weighted", "cpl_variation_rear_time_weighted")
 
 
-def _time_weighted_doc(weighted: Any, warnings_: list[str]) -> dict[str, Any]:
-    """JSON keys of the time-weighted indices (null when a weighted speed has no valid
-    result, with a warning appended to ``warnings_`` and printed)."""
-    def val(x: float) -> float | None:
-        return float(x) if math.isfinite(x) else None
-
-    if weighted.missing.size:
-        speeds = ", ".join(f"{v * KMH:g}" for v in weighted.missing[:8])
-        warnings_.append("pmi_time_weighted and abi_time_weighted are null: the lap spends "
-                         f"time at speeds without a valid result ({speeds} km/h)")
-        _warn(warnings_[-1])
-    return {"pmi_time_weighted": val(weighted.pmi), "abi_time_weighted": val(weighted.abi),
-            "lap_time_s": weighted.lap_time}
-
-
-def _time_weighted_text(doc: dict[str, Any]) -> str:
-    def num(x: Any, unit: str) -> str:
-        return "n/a" if x is None else f"{x:.6g}{unit}"
-
-    rows = [("PMI time-weighted", num(doc["pmi_time_weighted"], " N^2 m^2")),
-            ("ABI time-weighted", num(doc["abi_time_weighted"], "")),
-            ("lap time", f"{doc['lap_time_s']:g} s")]
-    return "".join(f"{k:<20}  {v}\n" for k, v in rows)
+def _time_weighted_doc(result: Any, normalised: bool) -> dict[str, Any]:
+    """JSON keys of the time-weighted indices of an index with a logged lap: null when
+    the index is incomplete (a weighted speed without a valid result makes it so; its
+    warnings say which); with a baseline their ``*_normalised`` ratios too."""
+    out: dict[str, Any] = {k: result.metric(k) for k in TIME_WEIGHTED_KEYS}
+    if normalised:
+        out.update({f"{k}_normalised": result.metric(f"{k}_normalised")
+                    for k in TIME_WEIGHTED_KEYS})
+    out["lap_time_s"] = result.lap_time
+    return out
 
 
 def _require_index(result: Any, which: str) -> None:

@@ -19,7 +19,7 @@ from typing import TYPE_CHECKING, Annotated, Any
 import typer
 
 from aeroride_cli.errors import AeroRideError, ComputationError, GateError, InputError
-from aeroride_cli.report.roadholding import record_keys
+from aeroride_cli.report.roadholding import TIME_WEIGHTED_COLUMNS, record_keys, time_weighted_keys
 
 if TYPE_CHECKING:
     import pandas as pd
@@ -169,6 +169,7 @@ def sweep_records(run: "SweepRun", with_case: bool = False, complete_first: bool
             "excluded_speeds_kmh": excluded_records(idx),
             "excluded_speeds": incomplete_text(idx),
         })
+        rec.update(time_weighted_keys(idx))
         rec.update(record_keys(idx))
         out.append(rec)
     return out
@@ -185,11 +186,18 @@ def rank_records(records: list[dict[str, Any]], rank_by: str, with_case: bool) -
     add_ranks(ranked, rank_by, ("case", "track") if with_case else ("track",))
 
 
-def _table_columns(columns: Sequence[str], rank_by: str) -> tuple[str, ...]:
-    """The columns of the table for people: the road-holding ones shortened."""
-    keep = [c for c in columns if c not in ROAD_HOLDING_COLUMNS]
+def _table_columns(columns: Sequence[str], rank_by: str, traced: bool = False
+                   ) -> tuple[str, ...]:
+    """The columns of the table for people: the road-holding ones shortened; of the
+    time-weighted ones only ``pmi_time_weighted_normalised``, when a track has a
+    logged lap (``traced``)."""
+    keep = [c for c in columns if c not in ROAD_HOLDING_COLUMNS
+            and c not in TIME_WEIGHTED_COLUMNS]
     extra = [*ROAD_HOLDING_TABLE_COLUMNS]
-    if rank_by in ROAD_HOLDING_COLUMNS and rank_by not in extra:
+    if traced:
+        extra.insert(0, "pmi_time_weighted_normalised")
+    if (rank_by in ROAD_HOLDING_COLUMNS or rank_by in TIME_WEIGHTED_COLUMNS) \
+            and rank_by not in extra:
         extra.insert(0, rank_by)
     # before the extra columns, so that the reason of an incomplete row stays last
     at = keep.index(SWEEP_EXTRA_COLUMNS[0]) if SWEEP_EXTRA_COLUMNS[0] in keep else len(keep)
@@ -678,7 +686,8 @@ def register(app: typer.Typer) -> None:
                        scheduler=scheduler, quiet=quiet, fresh=fresh)
         records = sweep_records(run)
         rank_records(records, rank_by, with_case=False)
-        columns = (*SWEEP_COLUMNS, *SWEEP_EXTRA_COLUMNS, *ROAD_HOLDING_COLUMNS)
+        columns = (*SWEEP_COLUMNS, *SWEEP_EXTRA_COLUMNS, *TIME_WEIGHTED_COLUMNS,
+                   *ROAD_HOLDING_COLUMNS)
         found += _warn_rows(records)
 
         from aeroride_cli.report import tables
@@ -708,7 +717,8 @@ def register(app: typer.Typer) -> None:
                 files.update(_sweep_plots(run.cases[0], run,
                                           sweep_records(run, complete_first=False), settings))
             _write_set(outdir, files, SWEEP_FILES)
-        _emit(fmt, records, columns, speed_text, doc, _table_columns(columns, rank_by))
+        _emit(fmt, records, columns, speed_text, doc,
+              _table_columns(columns, rank_by, any(t.speed_trace for t in tracks)))
         if not quiet:
             c._report_written(outdir)
         _require_complete_references(run, with_case=False)
@@ -781,7 +791,8 @@ def register(app: typer.Typer) -> None:
                        scheduler=scheduler, quiet=quiet, fresh=fresh)
         records = sweep_records(run, with_case=True)
         rank_records(records, rank_by, with_case=True)
-        columns = (*BATCH_COLUMNS, *SWEEP_EXTRA_COLUMNS, *ROAD_HOLDING_COLUMNS)
+        columns = (*BATCH_COLUMNS, *SWEEP_EXTRA_COLUMNS, *TIME_WEIGHTED_COLUMNS,
+                   *ROAD_HOLDING_COLUMNS)
         found += _warn_rows(records)
 
         from aeroride_cli.report import tables
@@ -814,7 +825,8 @@ def register(app: typer.Typer) -> None:
                     sweep_records(run, with_case=True, complete_first=False), tracks, True,
                     f"Normalised PMI - {m.path.name}"))
             _write_set(outdir, files, BATCH_FILES)
-        _emit(fmt, records, columns, _speed_text(run), doc, _table_columns(columns, rank_by))
+        _emit(fmt, records, columns, _speed_text(run), doc,
+              _table_columns(columns, rank_by, any(t.speed_trace for t in tracks)))
         if not quiet:
             c._report_written(outdir)
         _require_complete_references(run, with_case=True)

@@ -13,7 +13,10 @@ must not look better because part of the circuit could not be evaluated.
   [-];
 - ride-height RMS ``sqrt(integral sigma^2_h dV / (V_max - V_min))`` [m];
 - minimum dynamic clearance ``min (h(V) - 3 sigma_h(V))`` over the range's speeds [m];
-- the least damping ratio of any mode over the range's speeds, and its speed.
+- the least damping ratio of any mode over the range's speeds, and its speed;
+- over a logged lap with time fractions ``w_i`` at grid speeds ``V_i``
+  (:func:`aeroride_cli.model.index.time_weights`), the time-weighted contact-patch-load
+  variation ``sqrt(sum_i w_i sigma^2_dFt(V_i) / F_t(V_i)^2)`` [-].
 """
 
 from __future__ import annotations
@@ -23,7 +26,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from aeroride_cli.model.index import range_selection
+from aeroride_cli.model.index import range_selection, time_weighted
 
 FloatArray = NDArray[np.float64]
 BoolArray = NDArray[np.bool_]
@@ -148,3 +151,37 @@ def ratio(value: float | None, baseline: float | None) -> float | None:
 def normalised(result: RoadHolding, baseline: RoadHolding) -> dict[str, float | None]:
     """``{metric}_normalised`` ratios of every metric in :data:`METRICS`."""
     return {f"{m}_normalised": ratio(result.metric(m), baseline.metric(m)) for m in METRICS}
+
+
+def cpl_variation_time_weighted(grid_speed: FloatArray, fraction: FloatArray,
+                                speed: FloatArray, tyre_load_var: FloatArray,
+                                tyre_load_mean: FloatArray, valid: BoolArray
+                                ) -> tuple[float, FloatArray]:
+    """``sqrt(sum_i w_i sigma^2_dFt(V_i) / F_t(V_i)^2)`` over a lap's weighted grid speeds.
+
+    Parameters
+    ----------
+    grid_speed, fraction : (m,) from :func:`aeroride_cli.model.index.time_weights`: the
+        grid speeds the lap spends time at and their share of the lap time. [m/s, -]
+    speed : (n,) increasing analysis speeds, ``grid_speed`` among them. [m/s]
+    tyre_load_var : (n,) axle tyre-load variance ``sigma^2_dFt`` per speed. [N^2]
+    tyre_load_mean : (n,) mean axle tyre load ``F_t`` per speed. [N]
+    valid : (n,) speeds with a usable result.
+
+    Returns
+    -------
+    value : float
+        The lap's RMS tyre-load fluctuation relative to the mean load [-]; NaN when a
+        weighted speed is missing, not valid, or its ratio is not finite.
+    missing : numpy.ndarray
+        The weighted grid speeds without a valid finite ratio. [m/s]
+    """
+    var = np.asarray(tyre_load_var, dtype=float)
+    mean = np.asarray(tyre_load_mean, dtype=float)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        density = var / mean ** 2
+    value, missing = time_weighted(grid_speed, fraction, np.asarray(speed, dtype=float),
+                                   density, np.asarray(valid, dtype=bool))
+    if not np.isfinite(value) or value < 0:
+        return float("nan"), missing
+    return float(np.sqrt(value)), missing

@@ -7,6 +7,10 @@ turns them into edge units (mm, km/h) and the keys every output uses:
 ``cpl_variation_rear`` [fraction], ``ride_height_rms_front``, ``ride_height_rms_rear``
 [mm], ``min_clearance_front``, ``min_clearance_rear`` [mm], ``min_damping_ratio`` [-],
 ``min_damping_speed_kmh``; with a baseline each metric's ``*_normalised`` ratio.
+Sweep and batch rows also carry the lap-time-weighted indices :data:`TIME_WEIGHTED_KEYS`
+(``pmi_time_weighted`` [N^2 m^2], ``abi_time_weighted`` [-],
+``cpl_variation_front_time_weighted``, ``cpl_variation_rear_time_weighted``
+[fraction]) and their ratios, null on a track without a logged lap.
 """
 
 from __future__ import annotations
@@ -30,10 +34,17 @@ MM_METRICS = frozenset({"ride_height_rms_front", "ride_height_rms_rear",
                         "min_clearance_front", "min_clearance_rear"})
 #: Every key :func:`metric_keys` gives, in order (without the normalised ones).
 KEYS: tuple[str, ...] = (*METRICS[:-1], "min_damping_ratio", "min_damping_speed_kmh")
+#: The lap-time-weighted indices (SI values are the edge values: N^2 m^2, -, fractions).
+TIME_WEIGHTED_KEYS: tuple[str, ...] = (
+    "pmi_time_weighted", "abi_time_weighted", "cpl_variation_front_time_weighted",
+    "cpl_variation_rear_time_weighted")
+#: Columns of the time-weighted indices in sweep and batch rows: each, then its ratio.
+TIME_WEIGHTED_COLUMNS: tuple[str, ...] = tuple(
+    c for k in TIME_WEIGHTED_KEYS for c in (k, f"{k}_normalised"))
 #: Keys a ranking or a gate may name: the indices, the metrics and their ratios.
 RANKABLE: tuple[str, ...] = (
     "pmi", "pmi_normalised", "abi", "abi_normalised", *METRICS,
-    *(f"{m}_normalised" for m in METRICS))
+    *(f"{m}_normalised" for m in METRICS), *TIME_WEIGHTED_COLUMNS)
 #: Per-speed columns added to ``variance_density`` rows and the density CSV.
 DENSITY_KEYS: tuple[str, ...] = ("tyre_load_front_var", "tyre_load_rear_var",
                                  "ride_height_front_var", "ride_height_rear_var")
@@ -138,6 +149,12 @@ def summary_lines(doc: Mapping[str, Any]) -> list[tuple[str, str]]:
          " (ride height - 3 sigma)"),
         ("least damping ratio", f"{num(doc['min_damping_ratio'])}{at}"),
     ]
+
+
+def time_weighted_keys(index: IndexResult) -> dict[str, Any]:
+    """The columns :data:`TIME_WEIGHTED_COLUMNS` of one normalised index; None without a
+    logged lap, when the index is incomplete or (ratios) the baseline's is undefined."""
+    return {k: index.metric(k) for k in TIME_WEIGHTED_COLUMNS}
 
 
 def record_keys(index: IndexResult) -> dict[str, Any]:

@@ -614,6 +614,25 @@ def _counted(n: int, detail: str) -> str:
     return f"{n} ({detail})" if n and detail else str(n)
 
 
+def _time_weighted_lines(doc: Mapping[str, Any]) -> list[tuple[str, str]]:
+    """``(label, value)`` lines of the lap-time-weighted indices (a track with a logged
+    lap), each with its ratio to the baseline when the document has one."""
+    def num(key: str, unit: str = "", pct: bool = False) -> str:
+        x = doc[key]
+        text = "n/a" if x is None else (f"{x * 100:.3g} %" if pct else f"{x:.6g}{unit}")
+        if f"{key}_normalised" in doc:
+            r = doc[f"{key}_normalised"]
+            text += f"  (x{r:.4g} baseline)" if r is not None else "  (baseline ratio n/a)"
+        return text
+
+    return [("PMI time-weighted", num("pmi_time_weighted", " N^2 m^2")),
+            ("ABI time-weighted", num("abi_time_weighted")),
+            ("CPL var. time-weighted f / r",
+             f"{num('cpl_variation_front_time_weighted', pct=True)} / "
+             f"{num('cpl_variation_rear_time_weighted', pct=True)}"),
+            ("lap time", "n/a" if doc.get("lap_time_s") is None else f"{doc['lap_time_s']:g} s")]
+
+
 def pmi_summary_text(doc: Mapping[str, Any]) -> str:
     """Key/value summary of a :func:`pmi_dict` document for people."""
     def num(x: Any, unit: str = "") -> str:
@@ -644,6 +663,8 @@ def pmi_summary_text(doc: Mapping[str, Any]) -> str:
         from aeroride_cli.report import roadholding
 
         lines += roadholding.summary_lines(doc)
+    if "pmi_time_weighted" in doc:
+        lines += _time_weighted_lines(doc)
     lines += [
         ("grid dependent", "yes" if doc["grid_dependent"] else "no"),
         ("unstable speeds", _counted(len(doc["unstable_speeds_kmh"]), _unstable_summary(doc))),
