@@ -26,7 +26,12 @@ from aeroride_cli.model.index import (
     time_weights,
 )
 from aeroride_cli.model.linearise import OUTPUTS, LinearModel, linearize
-from aeroride_cli.model.metrics import METRICS, RoadHolding, cpl_variation_time_weighted, road_holding
+from aeroride_cli.model.metrics import (
+    METRICS,
+    RoadHolding,
+    cpl_variation_time_weighted,
+    road_holding,
+)
 from aeroride_cli.model.metrics import normalised as normalised_metrics
 from aeroride_cli.model.modes import Modes, eigen, modal_analysis
 from aeroride_cli.model.response import frequency_response, modal_form
@@ -665,8 +670,8 @@ def normalise(result: IndexResult, baseline: IndexResult) -> IndexResult:
     holding = None
     if result.road_holding is not None and baseline.road_holding is not None:
         holding = normalised_metrics(result.road_holding, baseline.road_holding)
-    lap = {f"{k}_normalised": ratio(getattr(result, k), getattr(baseline, k))
-           for k in TIME_WEIGHTED}
+    lap: dict[str, Any] = {f"{k}_normalised": ratio(getattr(result, k), getattr(baseline, k))
+                           for k in TIME_WEIGHTED}
     return withhold_incomplete(replace(
         result, **lap, pmi_normalised=ratio(result.pmi, baseline.pmi),
         abi_normalised=ratio(result.abi, baseline.abi),
@@ -690,5 +695,6 @@ __all__ = ["OUTPUTS", "INDEX_OUTPUTS", "analysis_speeds", "trim_sweep", "modes",
            "variance_density_at", "concat_densities", "index_from_density", "IndexResult",
            "normalise", "pmi", "on_grid", "COMPARABLE_FIELDS", "EXCLUSION_REASONS",
            "excluded_ranges", "excluded_text", "exclusion_reasons", "withhold_incomplete",
-           "TimeWeighted", "time_weighted_index", "TIME_WEIGHTED", "trace_speeds", "ROAD_HOLDING_OUTPUTS",
+           "TimeWeighted", "time_weighted_index", "TIME_WEIGHTED", "trace_speeds",
+           "ROAD_HOLDING_OUTPUTS",
            "RoadHolding", "METRICS"]

@@ -19,7 +19,7 @@ from typing import TYPE_CHECKING, Annotated, Any
 import typer
 
 from aeroride_cli.errors import AeroRideError, ComputationError, GateError, InputError
-from aeroride_cli.report.roadholding import TIME_WEIGHTED_COLUMNS, record_keys, time_weighted_keys
+from aeroride_cli.report.roadholding import TIME_WEIGHTED_COLUMNS, record_keys
 
 if TYPE_CHECKING:
     import pandas as pd
@@ -169,7 +169,6 @@ def sweep_records(run: "SweepRun", with_case: bool = False, complete_first: bool
             "excluded_speeds_kmh": excluded_records(idx),
             "excluded_speeds": incomplete_text(idx),
         })
-        rec.update(time_weighted_keys(idx))
         rec.update(record_keys(idx))
         out.append(rec)
     return out

@@ -103,8 +103,8 @@ def produced(tmp_path_factory: pytest.TempPathFactory) -> dict[str, set[str]]:
                             .stdout)[0])
     density = set(read_csv((tmp / "pmi_variance_density.csv").read_text())[0])
     # a car given by measured tables on a track with a logged lap adds its keys
-    measured = json.loads(run("pmi", "f3-measured", "-t", "example-lap", *FAST,
-                              "-f", "json").stdout)
+    measured = json.loads(run("pmi", "f3-measured", "-t", "example-lap", "--baseline",
+                              "f3-baseline", *FAST, "-f", "json").stdout)
     out["pmi"] = keys(doc) | csv_head | density | keys(measured)
     doc = json.loads(run("sweep", "-p", "rear_gap=4", "-t", "circuit1", "-q", *FAST,
                          "-f", "json").stdout)

@@ -224,11 +224,11 @@ def test_baseline_normalised_exactly_one_and_outputs(tmp_path: Path) -> None:
         assert x["pmi_normalised"] == 1.0 and x["abi_normalised"] == 1.0
     assert rows[4]["pmi_normalised"] != 1.0
     assert rows[0]["pmi"] == rows[2]["pmi"]
-    from aeroride_cli.cli_sweep import ROAD_HOLDING_COLUMNS
+    from aeroride_cli.cli_sweep import ROAD_HOLDING_COLUMNS, TIME_WEIGHTED_COLUMNS
 
     assert list(rows[0]) == [*sweep_columns(), "grid_dependent", "complete", "coverage",
                              "pmi_partial", "abi_partial", "excluded_speeds_kmh",
-                             "excluded_speeds", *ROAD_HOLDING_COLUMNS]
+                             "excluded_speeds", *TIME_WEIGHTED_COLUMNS, *ROAD_HOLDING_COLUMNS]
     names = {p.name for p in out.iterdir()}
     assert {"sweep.csv", "sweep.json", "sweep_variance_density.png", "sweep_pmi.png",
             "sweep_aero.png", ".aeroride-sweep"} <= names

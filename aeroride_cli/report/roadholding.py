@@ -158,8 +158,9 @@ def time_weighted_keys(index: IndexResult) -> dict[str, Any]:
 
 
 def record_keys(index: IndexResult) -> dict[str, Any]:
-    """The metric columns of a sweep or batch row (every row is normalised)."""
-    return metric_keys(index, normalised=True)
+    """The metric columns of a sweep, batch or optimise row (every row is normalised):
+    :data:`TIME_WEIGHTED_COLUMNS`, then the road-holding metrics and their ratios."""
+    return {**time_weighted_keys(index), **metric_keys(index, normalised=True)}
 
 
 def rank_value(record: Mapping[str, Any], key: str) -> float | None:
