@@ -40,12 +40,15 @@ def time_at_speed_plot(result: IndexResult, weights: TimeWeighted, output: str =
     hist.set_ylabel("share of lap time [%]")
     ax.set_zorder(hist.get_zorder() + 1)
     ax.patch.set_visible(False)
+    # The index's value, not the raw weighted sum: None when the index is incomplete.
     if output == "pitch_moment":
-        y, label, tw = result.pitch_moment_var, r"$\sigma^2_M$ [N$^2$ m$^2$]", weights.pmi
+        y, label = result.pitch_moment_var, r"$\sigma^2_M$ [N$^2$ m$^2$]"
+        tw = result.pmi_time_weighted
     else:
-        y, label, tw = result.aerobalance_var, r"$\sigma^2_{AB}$ [-]", weights.abi
+        y, label = result.aerobalance_var, r"$\sigma^2_{AB}$ [-]"
+        tw = result.abi_time_weighted
     ax.plot(result.speed * KMH, y, color="C0", lw=1.5, label="variance density")
-    if np.isfinite(tw):
+    if tw is not None and np.isfinite(tw):
         ax.axhline(tw, color="C3", ls="--", lw=1.0, label=f"time-weighted {tw:.4g}")
     ax.set_xlabel("speed [km/h]")
     ax.set_ylabel(label)
