@@ -28,7 +28,7 @@ from aeroride_cli.model.index import (
 from aeroride_cli.model.linearise import OUTPUTS, LinearModel, linearize
 from aeroride_cli.model.metrics import METRICS, RoadHolding, road_holding
 from aeroride_cli.model.metrics import normalised as normalised_metrics
-from aeroride_cli.model.modes import Modes, eigen, modal_analysis
+from aeroride_cli.model.modes import Modes, eigen, modal_analysis, track_modes
 from aeroride_cli.model.response import frequency_response, modal_form
 from aeroride_cli.model.response import variance_density as _variance_density
 from aeroride_cli.model.road import road_class_gd0
@@ -168,18 +168,29 @@ def trim_sweep(car: Car, settings: Settings, tracks: tuple[Track, ...] = ()) -> 
 
 @dataclass(frozen=True)
 class ModesResult:
-    """Trim, linear models and modes over the analysis grid."""
+    """Trim, linear models and modes over the analysis grid.
+
+    ``modes`` are followed across speed by shape continuity (names by shape at the
+    lowest speed); ``by_shape`` names them by shape at each speed on its own (the
+    paper's convention, used for its markers).
+    """
 
     trim: TrimResult
     model: LinearModel
     modes: Modes
+    by_shape: Modes | None = None
 
 
 def modes(car: Car, settings: Settings, tracks: tuple[Track, ...] = ()) -> ModesResult:
-    """Natural frequencies, damping ratios and names of the modes (paper Fig. 7-8)."""
+    """Natural frequencies, damping ratios and names of the modes (paper Fig. 7-8).
+
+    The modes are named by shape at the lowest speed and followed across the whole
+    speed grid by shape continuity (:func:`~aeroride_cli.model.modes.track_modes`).
+    """
     trim = trim_sweep(car, settings, tracks)
     model = linearize(car, trim)
-    return ModesResult(trim, model, modal_analysis(model, car.a, car.b))
+    by_shape = modal_analysis(model, car.a, car.b)
+    return ModesResult(trim, model, track_modes(by_shape), by_shape)
 
 
 @dataclass(frozen=True)

@@ -555,8 +555,9 @@ def modal_markers(result: ModesResult) -> list[Marker]:
     ----------
     result : ModesResult
         From :func:`aeroride_cli.analysis.modes` on the paper grid (to 230 km/h at least).
+        The modes are named by shape at each speed, as in the paper.
     """
-    m = result.modes
+    m = result.by_shape if result.by_shape is not None else result.modes
     v = m.speed * KMH
     lo, hi = MODE_RANGE_KMH
     sel = (v >= lo - 1e-6) & (v <= hi + 1e-6)

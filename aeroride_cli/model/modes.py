@@ -7,6 +7,11 @@ the one with the larger front share is ``front_end_bounce`` (paper: front-end an
 rear-end bounce, after Spinola Barbosa 2012), of the two unsprung ones the one with
 the larger ``|v_zuf|`` share is ``front_hop``. Exactly two of each are chosen by
 ranking, so every speed has the four names once.
+
+:func:`track_modes` then follows the modes from one speed to the next by the
+similarity of their shapes (modal assurance criterion), so that a mode keeps the
+name the shape rule gave it at the lowest speed even where two modes cross in
+frequency or exchange shape.
 """
 
 from __future__ import annotations
@@ -43,6 +48,10 @@ class Modes:
         variance over a road is unbounded).
     pole : (n, 4) complex
         Representative root of each mode (upper half-plane for oscillatory modes). [1/s]
+    shape : (n, 4, 4) complex, optional
+        Eigenvector of the representative root as the vertical motions of the front
+        body point, the rear body point, the front and the rear wheel (rows), one
+        column per mode (NaN where there is no such mode). [m, normalised]
     """
 
     speed: FloatArray
@@ -51,6 +60,7 @@ class Modes:
     damping_ratio: FloatArray
     unstable: BoolArray
     pole: ComplexArray
+    shape: ComplexArray | None = None
 
     @property
     def any_unstable(self) -> BoolArray:
@@ -141,9 +151,104 @@ def modal_analysis(model: LinearModel, a: float, b: float,
         zeta = -(l1 + l2).real / (2 * wn)
     freq = np.where(ok, wn / (2 * np.pi), np.nan)
     zeta = np.where(ok, zeta, np.nan)
-    rep = np.where((l1.imag > l2.imag) | ((l1.imag == l2.imag) & (l1.real > l2.real)), l1, l2)
+    first = (l1.imag > l2.imag) | ((l1.imag == l2.imag) & (l1.real > l2.real))
+    rep = np.where(first, l1, l2)
     unstable = ok & ((l1.real >= 0) | (l2.real >= 0))   # zero damping: never decays
-    return Modes(model.speed, lam, freq, zeta, unstable, np.where(ok, rep, np.nan))
+    # Shape of the representative root, as body points and wheels.
+    pos = np.where(first, take(p1, final, axis=1), take(p2, final, axis=1))
+    col = take(order, pos, axis=1)                                    # (n, 4)
+    v = take(vecs, np.broadcast_to(col[:, None, :], (col.shape[0], 8, 4)), axis=2)
+    zs, th = v[:, 0], v[:, 1]
+    shape = np.stack([zs + a * th, zs - b * th, v[:, 2], v[:, 3]], axis=1)
+    shape = np.where(ok[:, None, :], shape, np.nan)
+    return Modes(model.speed, lam, freq, zeta, unstable, np.where(ok, rep, np.nan), shape)
+
+
+def modal_assurance(ref: ComplexArray, cur: ComplexArray) -> FloatArray:
+    """Modal assurance criterion between the columns of two sets of mode shapes.
+
+    ``MAC_ij = |r_i^H c_j|^2 / (|r_i|^2 |c_j|^2)``: 1 for proportional shapes, 0 for
+    orthogonal ones.
+
+    Parameters
+    ----------
+    ref, cur : (k, m) complex
+        One shape per column.
+
+    Returns
+    -------
+    (m, m) float
+        Row ``i`` for shape ``i`` of ``ref``, column ``j`` for shape ``j`` of ``cur``.
+    """
+    cross = np.abs(ref.conj().T @ cur) ** 2
+    nr = np.sum(np.abs(ref) ** 2, axis=0)
+    nc = np.sum(np.abs(cur) ** 2, axis=0)
+    den = np.outer(nr, nc)
+    return np.asarray(np.where(den > 0, cross / np.where(den > 0, den, 1.0), 0.0), dtype=float)
+
+
+def track_order(shape: ComplexArray) -> NDArray[np.intp]:
+    """Column order that follows each mode from one speed to the next.
+
+    At the first speed where every mode has a shape the order is kept (the shape
+    rule's names); at each later such speed the modes are matched one-to-one to the
+    previous one's by the largest total :func:`modal_assurance` (an assignment
+    problem, :func:`scipy.optimize.linear_sum_assignment`). Speeds with a missing
+    mode keep their own order and are skipped as a reference.
+
+    Parameters
+    ----------
+    shape : (n, k, m) complex
+        Mode shapes at increasing speeds (see :attr:`Modes.shape`).
+
+    Returns
+    -------
+    (n, m) int
+        ``order[i, j]``: the column at speed ``i`` that continues mode ``j``.
+    """
+    from scipy.optimize import linear_sum_assignment
+
+    n, _, m = shape.shape
+    order = np.tile(np.arange(m), (n, 1))
+    ref: ComplexArray | None = None
+    for i in range(n):
+        cur = shape[i]
+        if not np.all(np.isfinite(cur)):
+            continue
+        if ref is not None:
+            _, cols = linear_sum_assignment(modal_assurance(ref, cur), maximize=True)
+            order[i] = cols
+        ref = cur[:, order[i]]
+    return order
+
+
+def track_modes(modes: Modes) -> Modes:
+    """The modes with their columns followed across speed by shape continuity.
+
+    The names (columns, in the order of :data:`MODE_NAMES`) are those of the shape
+    rule of :func:`modal_analysis` at the lowest speed with all four modes; at each
+    later speed every mode takes the name of the mode of the previous speed whose
+    shape it resembles most (:func:`track_order`). The result depends on every speed
+    before it, so apply it to the whole speed grid at once.
+
+    Parameters
+    ----------
+    modes : Modes
+        From :func:`modal_analysis`, with ``shape``, speeds increasing.
+
+    Returns
+    -------
+    Modes
+        Same speeds and eigenvalues, the per-mode columns reordered.
+    """
+    if modes.shape is None:
+        raise ValueError("track_modes needs the mode shapes (Modes.shape)")
+    order = track_order(modes.shape)
+    take = np.take_along_axis
+    shape = take(modes.shape, np.broadcast_to(order[:, None, :], modes.shape.shape), axis=2)
+    return Modes(modes.speed, modes.eigenvalues, take(modes.frequency, order, axis=1),
+                 take(modes.damping_ratio, order, axis=1), take(modes.unstable, order, axis=1),
+                 take(modes.pole, order, axis=1), shape)
 
 
 def eigen(A: FloatArray) -> tuple[ComplexArray, ComplexArray]:
