@@ -96,6 +96,10 @@ SHADES = {  # flag -> (label, colour); the labels are the failure names of the t
     "excluded": ("excluded", "#ff7f0e"),
 }
 _SPEED_LABEL = "speed [km/h]"
+#: Highest damping ratio drawn; above it the axis is clipped and the plot says so.
+DAMPING_CLIP = 1.2
+#: Widest PNG written. [px]
+MAX_WIDTH_PX = 2000
 
 
 def _speed_cmap() -> Colormap:
@@ -126,7 +130,8 @@ def _runs(mask: np.ndarray) -> list[tuple[int, int]]:
     return list(zip(starts.tolist(), ends.tolist(), strict=True))
 
 
-def shade_speeds(ax: Axes, speed_kmh: np.ndarray, flags: dict[str, np.ndarray]) -> list[Patch]:
+def shade_speeds(ax: Axes, speed_kmh: np.ndarray, flags: dict[str, np.ndarray], *,
+                 prefix: str = "", hatch: str | None = None) -> list[Patch]:
     """Shade the speed ranges where each flag holds.
 
     Parameters
@@ -140,6 +145,11 @@ def shade_speeds(ax: Axes, speed_kmh: np.ndarray, flags: dict[str, np.ndarray]) 
         ``bump_stop_tension``, ``non_finite`` (or ``excluded``
         for any other reason).
 
+    prefix : str
+        Put before each legend label (e.g. ``"baseline: "``).
+    hatch : str, optional
+        Hatch the ranges instead of filling them (for a second car).
+
     Returns
     -------
     list of Patch
@@ -149,15 +159,24 @@ def shade_speeds(ax: Axes, speed_kmh: np.ndarray, flags: dict[str, np.ndarray]) 
     handles = []
     for key, mask in flags.items():
         label, colour = SHADES[key]
+        label = prefix + label
         runs = _runs(np.asarray(mask, dtype=bool))
         for i0, i1 in runs:
             lo = 0.5 * (v[i0 - 1] + v[i0]) if i0 > 0 else v[i0]
             hi = 0.5 * (v[i1] + v[i1 + 1]) if i1 < v.size - 1 else v[i1]
             if hi <= lo:
                 lo, hi = lo - 0.5, hi + 0.5
-            ax.axvspan(lo, hi, color=colour, alpha=0.15, lw=0, zorder=0)
+            if hatch is None:
+                ax.axvspan(lo, hi, color=colour, alpha=0.15, lw=0, zorder=0)
+            else:
+                ax.axvspan(lo, hi, facecolor="none", edgecolor=colour, alpha=0.5, lw=0,
+                           hatch=hatch, zorder=0)
         if runs:
-            handles.append(Patch(color=colour, alpha=0.25, label=label))
+            if hatch is None:
+                handles.append(Patch(color=colour, alpha=0.25, label=label))
+            else:
+                handles.append(Patch(facecolor="none", edgecolor=colour, alpha=0.6,
+                                     hatch=hatch, label=label))
     return handles
 
 
@@ -312,14 +331,28 @@ def _modes_flags(result: ModesResult) -> dict[str, np.ndarray]:
     return failure_flags(result.trim, m.any_unstable, finite=finite)
 
 
-def frequency_plot(result: ModesResult, ax: Axes | None = None) -> Axes:
-    """Natural frequency of each named mode vs speed. [Hz]"""
+SPRUNG_MODES: tuple[str, ...] = ("front_end_bounce", "rear_end_bounce")
+HOP_MODES: tuple[str, ...] = ("front_hop", "rear_hop")
+
+
+def frequency_plot(result: ModesResult, ax: Axes | None = None, *,
+                   modes: Sequence[str] | None = None) -> Axes:
+    """Natural frequency of the named modes vs speed. [Hz]
+
+    Parameters
+    ----------
+    modes : sequence of str, optional
+        Names of :data:`~aeroride_cli.model.modes.MODE_NAMES` to draw (all when None).
+    """
     ax = _axes(ax)
     m = result.modes
     v = m.speed * KMH
-    for j, name in enumerate(MODE_NAMES[:m.frequency.shape[1]]):
-        ax.plot(v, m.frequency[:, j], color=MODE_COLOURS[name], label=MODE_LABELS[name])
-    ax.set_ylim(bottom=0.0)
+    names = MODE_NAMES[:m.frequency.shape[1]]
+    for j, name in enumerate(names):
+        if modes is None or name in modes:
+            ax.plot(v, m.frequency[:, j], color=MODE_COLOURS[name], label=MODE_LABELS[name])
+    if modes is None:
+        ax.set_ylim(bottom=0.0)
     ax.set_ylabel("natural frequency [Hz]")
     ax.set_xlabel(_SPEED_LABEL)
     _style(ax)
@@ -337,8 +370,13 @@ def damping_plot(result: ModesResult, ax: Axes | None = None) -> Axes:
         ax.plot(v, m.damping_ratio[:, j], color=MODE_COLOURS[name], label=MODE_LABELS[name])
     ax.axhline(0.0, color="k", lw=0.8)
     top = np.nanmax(m.damping_ratio) if np.any(np.isfinite(m.damping_ratio)) else 1.0
-    if top > 1.2:
-        ax.set_ylim(top=1.2)
+    if top > DAMPING_CLIP:
+        # Overdamped modes would flatten the rest: clip, and say so on the plot.
+        ax.set_ylim(top=DAMPING_CLIP)
+        ax.axhline(DAMPING_CLIP, color="k", lw=0.8, ls=(0, (1, 2)))
+        ax.text(0.01, 0.97, f"clipped at {DAMPING_CLIP:g}: overdamped modes reach "
+                f"{top:.3g}", transform=ax.transAxes, ha="left", va="top",
+                fontsize="x-small", bbox={"facecolor": "white", "alpha": 0.8, "lw": 0})
     ax.set_ylabel("damping ratio [-]")
     ax.set_xlabel(_SPEED_LABEL)
     _style(ax)
@@ -348,14 +386,27 @@ def damping_plot(result: ModesResult, ax: Axes | None = None) -> Axes:
 
 
 def modes_frequency_damping_figure(result: ModesResult, car: str = "") -> Figure:
-    """Paper Fig. 7: natural frequencies and damping ratios vs speed."""
-    fig, axes = _stack(2, f"Modes - {car}".rstrip(" -"), height=3.2)
-    frequency_plot(result, axes[0])
-    damping_plot(result, axes[1])
-    legend = axes[1].get_legend()
-    if legend is not None:
-        legend.remove()
-    axes[0].set_xlabel("")
+    """Paper Fig. 7: natural frequencies (sprung and hop modes in their own panels) and
+    damping ratios vs speed."""
+    fig, axes = _stack(3, f"Modes - {car}".rstrip(" -"), height=2.7)
+    frequency_plot(result, axes[0], modes=SPRUNG_MODES)
+    axes[0].set_title("sprung modes (body)", fontsize="medium")
+    frequency_plot(result, axes[1], modes=HOP_MODES)
+    axes[1].set_title("unsprung modes (wheel hop)", fontsize="medium")
+    damping_plot(result, axes[2])
+    for ax in axes[:2]:
+        ax.set_xlabel("")
+    # One legend: both panels' modes and the shaded ranges.
+    first = axes[0].get_legend()
+    patches = ([h for h in first.legend_handles if isinstance(h, Patch)]
+               if first is not None else [])
+    for ax in axes:
+        legend = ax.get_legend()
+        if legend is not None:
+            legend.remove()
+    hop, _ = axes[1].get_legend_handles_labels()
+    _legend(axes[0], [*hop, *patches], loc="upper left", bbox_to_anchor=(1.01, 1.0),
+            borderaxespad=0.0)
     return fig
 
 
@@ -513,8 +564,8 @@ _VAR = {"pitch_moment": ("pitch moment variance density", r"$\sigma^2_M$ [N$^2$ 
 
 
 def variance_density_plot(vd: VarianceDensity, index: IndexResult, quantity: str,
-                          ax: Axes | None = None, *, baseline: VarianceDensity | None = None
-                          ) -> Axes:
+                          ax: Axes | None = None, *, baseline: VarianceDensity | None = None,
+                          log: bool = True) -> Axes:
     """Variance density of one index output vs speed, the track range marked.
 
     Parameters
@@ -525,7 +576,11 @@ def variance_density_plot(vd: VarianceDensity, index: IndexResult, quantity: str
         Road class and speed range of the track.
     quantity : {'pitch_moment', 'aerobalance'}
     baseline : VarianceDensity, optional
-        Drawn dashed for comparison.
+        Drawn dashed for comparison; its failure ranges hatched.
+    log : bool
+        Logarithmic variance axis fitted to every value (default): the growth near an
+        unstable speed and a dip of a few per cent both stay readable. Linear: scaled
+        to the speeds from 3/4 of the track's minimum up, the clip marked.
     """
     from aeroride_cli.model.road import road_class_gd0
 
@@ -548,11 +603,22 @@ def variance_density_plot(vd: VarianceDensity, index: IndexResult, quantity: str
     flags = failure_flags(vd.trim, np.asarray(vd.unstable, dtype=bool),
                           finite=np.isfinite(vd.pitch_moment) & np.isfinite(vd.aerobalance))
     shades = shade_speeds(ax, v, flags)
+    if baseline is not None:
+        flags_b = failure_flags(baseline.trim, np.asarray(baseline.unstable, dtype=bool),
+                                finite=np.isfinite(baseline.pitch_moment)
+                                & np.isfinite(baseline.aerobalance))
+        shades += shade_speeds(ax, baseline.speed * KMH, flags_b, prefix="baseline: ",
+                               hatch="//")
     flag = "" if index.complete else f", INCOMPLETE: {index.coverage * 100:.0f} % of the range"
     ax.set_title(f"{title} (road class {index.road_class}{flag})", fontsize="medium")
     ax.set_ylabel(ylabel)
     ax.set_xlabel(_SPEED_LABEL)
     ax.set_xlim(0.0, float(np.nanmax(v)))
+    if log:
+        _fit_log(ax, [y] if baseline is None else [y, yb])
+        _style(ax)
+        _legend(ax, [track, *shades], loc="best")
+        return ax
     # Scale to the speeds from 3/4 of the track's minimum up: below, the induced-angle
     # term L/V of the aero damping makes the aerobalance density of a crawling car
     # large, and would flatten the curve over the range that matters.
@@ -565,6 +631,7 @@ def variance_density_plot(vd: VarianceDensity, index: IndexResult, quantity: str
             top = float(np.nanmax([top, float(np.nanmax(yb[shown_b]))]))
     if np.isfinite(top) and top > 0:
         ax.set_ylim(0.0, 1.08 * top)
+        _mark_clip(ax, [y] if baseline is None else [y, yb], 1.08 * top)
     else:
         ax.set_ylim(bottom=0.0)
     _style(ax)
@@ -572,12 +639,35 @@ def variance_density_plot(vd: VarianceDensity, index: IndexResult, quantity: str
     return ax
 
 
+def _fit_log(ax: Axes, curves: Sequence[np.ndarray]) -> None:
+    """Log y axis spanning every positive finite value of the curves."""
+    vals = np.concatenate([np.asarray(c, dtype=float).ravel() for c in curves])
+    vals = vals[np.isfinite(vals) & (vals > 0)]
+    ax.set_yscale("log")
+    if vals.size:
+        lo, hi = float(vals.min()), float(vals.max())
+        if hi <= lo:
+            lo, hi = lo / 2.0, hi * 2.0
+        ax.set_ylim(lo / 1.3, hi * 1.3)
+
+
+def _mark_clip(ax: Axes, curves: Sequence[np.ndarray], top: float) -> None:
+    """Say on the plot that values above ``top`` are not shown (if there are any)."""
+    vals = np.concatenate([np.asarray(c, dtype=float).ravel() for c in curves])
+    vals = vals[np.isfinite(vals)]
+    if vals.size and float(vals.max()) > top:
+        ax.text(0.99, 0.97, f"clipped: values up to {float(vals.max()):.3g} not shown",
+                transform=ax.transAxes, ha="right", va="top", fontsize="x-small",
+                bbox={"facecolor": "white", "alpha": 0.8, "lw": 0})
+
+
 def pmi_variance_density_figure(vd: VarianceDensity, index: IndexResult,
-                                baseline: VarianceDensity | None = None) -> Figure:
+                                baseline: VarianceDensity | None = None,
+                                log: bool = True) -> Figure:
     """Paper Fig. 11: pitch moment and aerobalance variance density vs speed."""
     fig, axes = _stack(2, f"Variance density - {index.car}", height=3.2)
-    variance_density_plot(vd, index, "pitch_moment", axes[0], baseline=baseline)
-    variance_density_plot(vd, index, "aerobalance", axes[1], baseline=baseline)
+    variance_density_plot(vd, index, "pitch_moment", axes[0], baseline=baseline, log=log)
+    variance_density_plot(vd, index, "aerobalance", axes[1], baseline=baseline, log=log)
     axes[0].set_xlabel("")
     return fig
 
@@ -587,7 +677,14 @@ def pmi_variance_density_figure(vd: VarianceDensity, index: IndexResult,
 
 
 def figure_png(fig: Figure, dpi: int = 130) -> bytes:
-    """PNG bytes of a figure (for :func:`aeroride_cli.report.files.write_atomic`)."""
+    """PNG bytes of a figure (for :func:`aeroride_cli.report.files.write_atomic`).
+
+    The resolution is lowered for a figure that would be wider than
+    :data:`MAX_WIDTH_PX` pixels.
+    """
     buf = io.BytesIO()
+    width_in = float(fig.get_size_inches()[0])
+    if width_in * dpi > MAX_WIDTH_PX:      # a wide figure is drawn finer, not wider
+        dpi = max(1, int(MAX_WIDTH_PX // width_in))
     fig.savefig(buf, format="png", dpi=dpi, metadata={"Software": None})
     return buf.getvalue()
