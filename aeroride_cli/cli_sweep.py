@@ -487,11 +487,12 @@ def _emit(fmt: Any, records: list[dict[str, Any]], columns: Sequence[str],
 
 
 def _pmi_chart(records: list[dict[str, Any]], tracks: Sequence["Track"], with_case: bool,
-               title: str) -> Any:
+               title: str, gate: float | None = None) -> Any:
     from aeroride_cli.report.sweep_plots import sweep_pmi_figure, variant_label
 
     labels: list[str] = []
     values: dict[str, dict[str, float | None]] = {}
+    grid_dep: dict[str, dict[str, bool]] = {}
     incomplete: set[str] = set()
     for r in records:
         label = ("baseline" if r["param"] == "baseline"
@@ -501,11 +502,14 @@ def _pmi_chart(records: list[dict[str, Any]], tracks: Sequence["Track"], with_ca
         if label not in values:
             labels.append(label)
             values[label] = {}
+            grid_dep[label] = {}
         values[label][r["track"]] = r["pmi_normalised"]
+        grid_dep[label][r["track"]] = bool(r.get("grid_dependent", False))
         if not r["complete"]:
             incomplete.add(label)
     names = [t.name for t in tracks]
     grid = [[values[lab].get(n) for n in names] for lab in labels]
+    flags = [[grid_dep[lab].get(n, False) for n in names] for lab in labels]
     # An incomplete row has no bar; its label says why.
     labels = [f"{lab} (incomplete)" if lab in incomplete else lab for lab in labels]
     # One numeric parameter (a plain sweep): a line chart against its values.
@@ -515,8 +519,9 @@ def _pmi_chart(records: list[dict[str, Any]], tracks: Sequence["Track"], with_ca
             and all(isinstance(r["value"], float) for r in records)):
         xs = [float(r["value"]) for r in records[::len(names)]]
         if len(xs) == len(labels):
-            return sweep_pmi_figure(labels, names, grid, title, x=xs, xlabel=params.pop())
-    return sweep_pmi_figure(labels, names, grid, title)
+            return sweep_pmi_figure(labels, names, grid, title, x=xs, xlabel=params.pop(),
+                                    gate=gate, grid_dependent=flags)
+    return sweep_pmi_figure(labels, names, grid, title, gate=gate, grid_dependent=flags)
 
 
 def _road_for_plots(settings: "Settings", tracks: Sequence["Track"]) -> str:
@@ -524,7 +529,7 @@ def _road_for_plots(settings: "Settings", tracks: Sequence["Track"]) -> str:
 
 
 def _sweep_plots(result: "CaseResult", run: "SweepRun", records: list[dict[str, Any]],
-                 settings: "Settings") -> dict[str, bytes]:
+                 settings: "Settings", gate: float | None = None) -> dict[str, bytes]:
     """The PNG plots of a sweep, rendered (name -> bytes)."""
     from aeroride_cli.report import sweep_plots
     from aeroride_cli.report.plots import figure_png
@@ -536,7 +541,8 @@ def _sweep_plots(result: "CaseResult", run: "SweepRun", records: list[dict[str, 
         "sweep_variance_density.png": figure_png(
             sweep_plots.sweep_variance_density_figure(result, run.tracks, road)),
         "sweep_pmi.png": figure_png(_pmi_chart(
-            records, run.tracks, False, f"Normalised PMI - {result.densities[0][1].car}")),
+            records, run.tracks, False, f"Normalised PMI - {result.densities[0][1].car}",
+            gate=gate)),
         "sweep_aero.png": figure_png(sweep_plots.sweep_aero_figure(result)),
         "sweep_pareto.png": figure_png(pareto_figure(
             records, [t.name for t in run.tracks],
@@ -706,7 +712,8 @@ def register(app: typer.Typer) -> None:
                 "sweep.json": tables.to_json(doc())}
             if plots:
                 files.update(_sweep_plots(run.cases[0], run,
-                                          sweep_records(run, complete_first=False), settings))
+                                          sweep_records(run, complete_first=False), settings,
+                                          gate=fail_above))
             _write_set(outdir, files, SWEEP_FILES)
         _emit(fmt, records, columns, speed_text, doc, _table_columns(columns, rank_by))
         if not quiet:
@@ -812,7 +819,7 @@ def register(app: typer.Typer) -> None:
             if plots:
                 files["batch_pmi.png"] = figure_png(_pmi_chart(
                     sweep_records(run, with_case=True, complete_first=False), tracks, True,
-                    f"Normalised PMI - {m.path.name}"))
+                    f"Normalised PMI - {m.path.name}", gate=gate))
             _write_set(outdir, files, BATCH_FILES)
         _emit(fmt, records, columns, _speed_text(run), doc, _table_columns(columns, rank_by))
         if not quiet:

@@ -615,7 +615,7 @@ def variance_density_plot(vd: VarianceDensity, index: IndexResult, quantity: str
     ax.set_xlabel(_SPEED_LABEL)
     ax.set_xlim(0.0, float(np.nanmax(v)))
     if log:
-        _fit_log(ax, [y] if baseline is None else [y, yb])
+        fit_log_axis(ax, [y] if baseline is None else [y, yb])
         _style(ax)
         _legend(ax, [track, *shades], loc="best")
         return ax
@@ -631,7 +631,7 @@ def variance_density_plot(vd: VarianceDensity, index: IndexResult, quantity: str
             top = float(np.nanmax([top, float(np.nanmax(yb[shown_b]))]))
     if np.isfinite(top) and top > 0:
         ax.set_ylim(0.0, 1.08 * top)
-        _mark_clip(ax, [y] if baseline is None else [y, yb], 1.08 * top)
+        mark_clip(ax, [y] if baseline is None else [y, yb], 1.08 * top)
     else:
         ax.set_ylim(bottom=0.0)
     _style(ax)
@@ -639,7 +639,7 @@ def variance_density_plot(vd: VarianceDensity, index: IndexResult, quantity: str
     return ax
 
 
-def _fit_log(ax: Axes, curves: Sequence[np.ndarray]) -> None:
+def fit_log_axis(ax: Axes, curves: Sequence[np.ndarray]) -> None:
     """Log y axis spanning every positive finite value of the curves."""
     vals = np.concatenate([np.asarray(c, dtype=float).ravel() for c in curves])
     vals = vals[np.isfinite(vals) & (vals > 0)]
@@ -651,7 +651,7 @@ def _fit_log(ax: Axes, curves: Sequence[np.ndarray]) -> None:
         ax.set_ylim(lo / 1.3, hi * 1.3)
 
 
-def _mark_clip(ax: Axes, curves: Sequence[np.ndarray], top: float) -> None:
+def mark_clip(ax: Axes, curves: Sequence[np.ndarray], top: float) -> None:
     """Say on the plot that values above ``top`` are not shown (if there are any)."""
     vals = np.concatenate([np.asarray(c, dtype=float).ravel() for c in curves])
     vals = vals[np.isfinite(vals)]

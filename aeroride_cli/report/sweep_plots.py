@@ -32,6 +32,8 @@ from matplotlib.axes import Axes  # noqa: E402
 from matplotlib.colors import Colormap  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
 
+from aeroride_cli.report.plots import fit_log_axis, mark_clip  # noqa: E402
+
 if TYPE_CHECKING:
     from aeroride_cli.analysis import VarianceDensity
     from aeroride_cli.model.car import Track
@@ -80,8 +82,36 @@ def variant_label(param: str, value: float | str | None, short: bool = False) ->
     return f"{value:.12g}" if short else f"{param}={value:.12g}"
 
 
+#: File unit of a setup key (the last part of a key path), for axes and colour bars.
+_KEY_UNITS = {"sprung_mass": "kg", "pitch_inertia": "kg m^2", "wheelbase": "mm",
+              "cg_to_front_axle": "mm", "front": "mm", "rear": "mm", "unsprung_mass": "kg",
+              "tyre_rate": "N/mm", "spring_rate": "N/mm", "motion_ratio": "-",
+              "damping": "N s/m", "gap": "mm", "reference_area": "m^2",
+              "air_density": "kg/m^3"}
+
+
+def param_unit(param: str) -> str:
+    """File unit of a swept parameter (an alias or a setup key path); '' if unknown."""
+    from aeroride_cli.params import ALIAS_UNITS
+
+    if param in ALIAS_UNITS:
+        return ALIAS_UNITS[param]
+    return _KEY_UNITS.get(param.rsplit(".", 1)[-1], "")
+
+
+def with_unit(param: str) -> str:
+    """``param [unit]`` when the unit is known."""
+    unit = param_unit(param)
+    return f"{param} [{unit}]" if unit else param
+
+
 def _label(variant: Variant) -> str:
-    return variant_label(variant.spec.param, variant.spec.value, short=True)
+    text = variant_label(variant.spec.param, variant.spec.value, short=True)
+    if isinstance(variant.spec.value, float):
+        unit = param_unit(variant.spec.param)
+        if unit and unit != "-":
+            text = f"{text} {unit}"
+    return text
 
 
 #: Most curves of a panel listed in its legend; with more, a colour bar of the values.
@@ -116,8 +146,10 @@ def _legend_or_colourbar(ax: Axes, group: str,
 
         n = len(vals)
         norm = BoundaryNorm(np.arange(n + 1) - 0.5, n)
+        params = {v.spec.param for v, _ in members}
+        name = with_unit(params.pop()) if len(params) == 1 else group
         bar = ax.figure.colorbar(ScalarMappable(norm=norm, cmap=_cmap_n(n)), ax=ax,
-                                 label=group)
+                                 label=name)
         ticks = np.unique(np.linspace(0, n - 1, min(n, 6)).round().astype(int))
         bar.set_ticks(ticks.tolist())
         bar.set_ticklabels([f"{vals[i]:.6g}" for i in ticks])  # type: ignore[str-format]
@@ -193,7 +225,7 @@ def _top_in_ranges(vd: VarianceDensity, y: np.ndarray, tracks: Sequence[Track]) 
 
 
 def sweep_variance_density_figure(result: CaseResult, tracks: Sequence[Track],
-                                  road_class: str) -> Figure:
+                                  road_class: str, log: bool = True) -> Figure:
     """Paper Fig. 12: pitch moment variance density vs speed per value.
 
     Parameters
@@ -204,6 +236,9 @@ def sweep_variance_density_figure(result: CaseResult, tracks: Sequence[Track],
         Their speed ranges are marked.
     road_class : str
         ISO 8608 class the densities are scaled to.
+    log : bool
+        Logarithmic variance axis fitted to every curve (default); linear: scaled to
+        the tracks' ranges, the clip marked.
     """
     from aeroride_cli.model.road import road_class_gd0
 
@@ -221,13 +256,17 @@ def sweep_variance_density_figure(result: CaseResult, tracks: Sequence[Track],
                   + [_top_in_ranges(vd, y, tracks) for (_, vd), (_, y) in
                      zip(members, curves, strict=True)])
         _mark_tracks(ax, tracks)
-        ax.set_title(group, fontsize="medium")
+        ax.set_title(with_unit(group), fontsize="medium")
         ax.set_xlabel(_SPEED)
         ax.set_ylabel(r"$\sigma^2_M$ [N$^2$ m$^2$]")
         ax.set_xlim(0.0, vmax)
+        ys = [ref_y, *(y for _, y in curves)]
+        if log:
+            fit_log_axis(ax, ys)
         # Scaled to the tracks' ranges: outside them a density may grow without bound.
-        if top > 0 and math.isfinite(top):
+        elif top > 0 and math.isfinite(top):
             ax.set_ylim(0.0, 1.1 * top)
+            mark_clip(ax, ys, 1.1 * top)
         else:
             ax.set_ylim(bottom=0.0)
         _style(ax)
@@ -263,7 +302,7 @@ def sweep_aero_figure(result: CaseResult) -> Figure:
                       for _, vd in members]
             _family(ax, curves, [_label(v) for v, _ in members])
             if i == 0:
-                ax.set_title(group, fontsize="medium")
+                ax.set_title(with_unit(group), fontsize="medium")
                 _legend_or_colourbar(ax, group, members)
             if j == 0:
                 ax.set_ylabel(ylabel)
@@ -276,7 +315,9 @@ def sweep_aero_figure(result: CaseResult) -> Figure:
 
 def sweep_pmi_figure(labels: Sequence[str], tracks: Sequence[str],
                      values: Sequence[Sequence[float | None]], title: str = "",
-                     x: Sequence[float] | None = None, xlabel: str = "") -> Figure:
+                     x: Sequence[float] | None = None, xlabel: str = "", *,
+                     gate: float | None = None,
+                     grid_dependent: Sequence[Sequence[bool]] | None = None) -> Figure:
     """Paper Fig. 14: normalised PMI per variant and track.
 
     A bar chart (one bar per track) of the variants in order; with ``x`` (the values of
@@ -295,42 +336,89 @@ def sweep_pmi_figure(labels: Sequence[str], tracks: Sequence[str],
     x : sequence of float, optional
         The swept value of each variant: draw lines against it.
     xlabel : str
-        Label of the ``x`` axis.
+        Label of the ``x`` axis (a parameter name gets its unit).
+    gate : float, optional
+        The ``--fail-above`` limit, drawn as a red line.
+    grid_dependent : sequence of sequence of bool, optional
+        ``[i][k]``: the value of variant ``i`` on track ``k`` depends on the speed grid;
+        its bar is hatched (its point hollow). A missing value (an incomplete index)
+        is marked with a cross on the axis.
     """
+    from matplotlib.patches import Patch
     y_all = np.array([[np.nan if v is None else float(v) for v in row] for row in values],
                      dtype=float).reshape(len(values), len(tracks))
+    grid = (np.zeros(y_all.shape, dtype=bool) if grid_dependent is None
+            else np.array(grid_dependent, dtype=bool).reshape(y_all.shape))
+    extra: list[Patch] = []
+
+    def mark_gate(ax: Axes) -> None:
+        if gate is not None:
+            ax.axhline(gate, color="k", lw=1.6, ls="-.", label=f"gate --fail-above {gate:g}")
     if x is not None:
         fig = Figure(figsize=(7.0, 4.4), layout="constrained")
         ax = fig.add_subplot()
         xv = np.asarray(x, dtype=float)
         order = np.argsort(xv, kind="stable")
         for j, name in enumerate(tracks):
-            ax.plot(xv[order], y_all[order, j], marker="o", ms=3.5,
-                    color=TRACK_COLOURS[j % len(TRACK_COLOURS)], label=name)
+            colour = TRACK_COLOURS[j % len(TRACK_COLOURS)]
+            ax.plot(xv[order], y_all[order, j], marker="o", ms=3.5, color=colour, label=name)
+            g = order[grid[order, j]]
+            if g.size:
+                ax.plot(xv[g], y_all[g, j], ls="none", marker="o", ms=8, mfc="none",
+                        color=colour)
+            miss = order[~np.isfinite(y_all[order, j])]
+            if miss.size:
+                ax.plot(xv[miss], np.ones(miss.size), ls="none", marker="x", ms=7,
+                        color=colour)
+        if grid.any():
+            ax.plot([], [], ls="none", marker="o", ms=8, mfc="none", color="0.3",
+                    label="grid-dependent")
+        if (~np.isfinite(y_all)).any():
+            ax.plot([], [], ls="none", marker="x", ms=7, color="0.3",
+                    label="incomplete (no value)")
         ax.axhline(1.0, color="k", lw=1.0, ls="--", label="baseline = 1")
-        ax.set_xlabel(xlabel)
+        mark_gate(ax)
+        ax.set_xlabel(with_unit(xlabel) if xlabel else xlabel)
         ax.set_ylabel("PMI / PMI baseline [-]")
         ax.grid(True, alpha=0.3)
         ax.legend(fontsize="small")
         ax.set_title(title or "Normalised pitch moment index", fontsize="medium")
         return fig
     n = min(len(labels), PMI_BAR_LIMIT)
-    width = min(max(6.0, 0.28 * n * max(1, len(tracks)) + 2.0), 24.0)
+    width = min(max(6.0, 0.28 * n * max(1, len(tracks)) + 2.0), 15.0)
     fig = Figure(figsize=(width, 4.6), layout="constrained")
     ax = fig.add_subplot()
     xs = np.arange(n)
     k = max(1, len(tracks))
     bar = 0.8 / k
     for j, name in enumerate(tracks):
-        ax.bar(xs - 0.4 + bar * (j + 0.5), y_all[:n, j], width=bar,
-               color=TRACK_COLOURS[j % len(TRACK_COLOURS)], label=name)
+        pos = xs - 0.4 + bar * (j + 0.5)
+        colour = TRACK_COLOURS[j % len(TRACK_COLOURS)]
+        bars = ax.bar(pos, y_all[:n, j], width=bar, color=colour, label=name)
+        for patch, g in zip(bars.patches, grid[:n, j], strict=True):
+            if g:
+                patch.set_hatch("//")
+                patch.set_edgecolor("k")
+                patch.set_linewidth(0.8)
+        miss = ~np.isfinite(y_all[:n, j])
+        if miss.any():
+            ax.plot(pos[miss], np.zeros(int(miss.sum())), ls="none", marker="x", ms=7,
+                    mew=1.6, color=colour, clip_on=False, zorder=4)
+    if grid[:n].any():
+        extra.append(Patch(facecolor="white", edgecolor="k", hatch="//",
+                           label="grid-dependent"))
+    if (~np.isfinite(y_all[:n])).any():
+        ax.plot([], [], ls="none", marker="x", ms=7, mew=1.6, color="0.3",
+                label="incomplete (no bar)")
     ax.axhline(1.0, color="k", lw=1.0, ls="--", label="baseline = 1")
+    mark_gate(ax)
     ax.set_xticks(xs)
     ax.set_xticklabels(list(labels[:n]), rotation=45 if n > 4 else 0,
                        ha="right" if n > 4 else "center", fontsize="small")
     ax.set_ylabel("PMI / PMI baseline [-]")
     ax.grid(True, axis="y", alpha=0.3)
-    ax.legend(fontsize="small")
+    handles, _ = ax.get_legend_handles_labels()
+    ax.legend(handles=[*handles, *extra], fontsize="small")
     suffix = f" (first {n} of {len(labels)})" if len(labels) > n else ""
     ax.set_title((title or "Normalised pitch moment index") + suffix, fontsize="medium")
     return fig
