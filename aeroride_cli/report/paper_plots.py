@@ -127,11 +127,13 @@ def sensitivity_figure(run: PaperRun) -> Figure:
     for ax, (title, keys) in zip(axes.ravel(), FIG12_PANELS, strict=True):
         ax.plot(bx, by, label="baseline", zorder=3, **_BASE)  # type: ignore[arg-type]
         top = float(np.nanmax(np.where(in_range, by, np.nan)))
+        drawn = [by]
         for j, key in enumerate(keys):
             if key not in run.densities:
                 continue
             x, y = _density(run.densities[key], gd0)
             ax.plot(x, y, color=_COLOURS[j], lw=1.3, label=_label(run, key))
+            drawn.append(y)
             sel = np.zeros_like(x, dtype=bool)
             for t in run.tracks:
                 sel |= (x >= t.speed_min * KMH - 1e-6) & (x <= t.speed_max * KMH + 1e-6)
@@ -145,6 +147,7 @@ def sensitivity_figure(run: PaperRun) -> Figure:
         low = float(np.nanmin(np.where(in_range & (by > 0), by, np.nan)))
         if np.isfinite(top) and top > 0 and np.isfinite(low):
             ax.set_ylim(0.3 * low, 2.0 * top)
+            plots.mark_clip(ax, drawn, 2.0 * top, 0.3 * low)
         ax.grid(True, alpha=0.3)
         ax.legend(fontsize="small", loc="upper left")
     for ax in axes[1]:

@@ -651,12 +651,19 @@ def fit_log_axis(ax: Axes, curves: Sequence[np.ndarray]) -> None:
         ax.set_ylim(lo / 1.3, hi * 1.3)
 
 
-def mark_clip(ax: Axes, curves: Sequence[np.ndarray], top: float) -> None:
-    """Say on the plot that values above ``top`` are not shown (if there are any)."""
+def mark_clip(ax: Axes, curves: Sequence[np.ndarray], top: float,
+              bottom: float | None = None) -> None:
+    """Say on the plot that values above ``top`` (or below ``bottom``) are not shown,
+    if there are any."""
     vals = np.concatenate([np.asarray(c, dtype=float).ravel() for c in curves])
     vals = vals[np.isfinite(vals)]
+    notes = []
     if vals.size and float(vals.max()) > top:
-        ax.text(0.99, 0.97, f"clipped: values up to {float(vals.max()):.3g} not shown",
+        notes.append(f"up to {float(vals.max()):.3g}")
+    if vals.size and bottom is not None and float(vals[vals > 0].min(initial=np.inf)) < bottom:
+        notes.append(f"down to {float(vals[vals > 0].min()):.3g}")
+    if notes:
+        ax.text(0.99, 0.97, f"clipped: values {' and '.join(notes)} not shown",
                 transform=ax.transAxes, ha="right", va="top", fontsize="x-small",
                 bbox={"facecolor": "white", "alpha": 0.8, "lw": 0})
 

@@ -31,6 +31,15 @@ if TYPE_CHECKING:
 KMH = 3.6
 
 
+
+def _key_label(key: str) -> str:
+    """Axis label of a table column, with its unit (normalised values are ratios)."""
+    unit = ("-" if key.endswith("_normalised") or key in ("pmi", "rank") else
+            "%" if key.endswith("_pct") else "mm" if key.endswith("_mm") else
+            "km/h" if key.endswith("_kmh") else "")
+    text = key.replace("_", " ")
+    return f"{text} [{unit}]" if unit else text
+
 def _axes(ax: Axes | None) -> Axes:
     if ax is not None:
         return ax
@@ -179,8 +188,8 @@ def pareto_plot(records: Sequence[Mapping[str, Any]], track: str, x_key: str,
                    label=f"incomplete, not drawn ({len(apart)})")
     ax.axhline(1.0, color="#bbbbbb", lw=0.8)
     ax.axvline(1.0, color="#bbbbbb", lw=0.8)
-    ax.set_xlabel(x_key.replace("_", " "))
-    ax.set_ylabel(y_key.replace("_", " "))
+    ax.set_xlabel(_key_label(x_key))
+    ax.set_ylabel(_key_label(y_key))
     ax.set_title(track, fontsize="medium")
     ax.grid(True, alpha=0.3)
     ax.legend(fontsize="small", loc="best")
@@ -231,8 +240,8 @@ def objective_figure(history: Sequence[Mapping[str, Any]], objective: str, x_key
                    zorder=4, label="best")
     ax.set_xscale("log")
     ax.set_yscale("log")
-    ax.set_xlabel(x_key.replace("_", " "))
-    ax.set_ylabel(f"objective: {objective} (normalised, mean over tracks)")
+    ax.set_xlabel(_key_label(x_key))
+    ax.set_ylabel(f"objective: {objective} (normalised, mean over tracks) [-]")
     ax.grid(True, alpha=0.3)
     ax.legend(fontsize="small", loc="best")
     fig.suptitle(title or "Optimiser evaluations")
