@@ -724,3 +724,7 @@ cli_optimise.register(app)
 from aeroride_cli import cli_simulate  # noqa: E402
 
 cli_simulate.register(app)
+
+from aeroride_cli import cli_report  # noqa: E402
+
+cli_report.register(app)

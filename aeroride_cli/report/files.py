@@ -41,7 +41,7 @@ from typing import Any
 from aeroride_cli.errors import OutputError
 
 __all__ = ["RECORD_NAME", "STAGE_PREFIX", "OutDir", "commit_set", "prepare_out_dir",
-           "recover", "write_atomic", "write_all_atomic"]
+           "recover", "written_by_aeroride", "write_atomic", "write_all_atomic"]
 
 #: Prefix of the staging directories of :func:`commit_set` (``.aeroride-stage-PID-``).
 STAGE_PREFIX = ".aeroride-stage-"
@@ -255,6 +255,14 @@ def _read_record(directory: Path) -> dict[str, str]:
         return {str(k): str(v) for k, v in files.items()} if isinstance(files, dict) else {}
     except (OSError, ValueError, AttributeError):
         return {}
+
+
+def written_by_aeroride(directory: str | os.PathLike[str], name: str) -> bool:
+    """``directory/name`` is still byte for byte the file aeroride wrote there (by its
+    SHA-256 in :data:`RECORD_NAME`)."""
+    d = Path(directory).expanduser().resolve()
+    digest = _digest(d / name)
+    return digest is not None and _read_record(d).get(name) == digest
 
 
 def _write_record(directory: Path, record: dict[str, str]) -> None:
