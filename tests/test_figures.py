@@ -54,7 +54,8 @@ def commands(tmp: Path) -> dict[str, list[str]]:
                   "-j", "1", "-q", "--fail-above", "1.05", *FAST],
         "batch": ["batch", str(manifest), "-j", "1", "-q", "--fail-above", "1.05"],
         "rig": ["rig", "--speed", "150", *FAST],
-        "simulate": ["simulate", str(f3like), "--speed", "80", "--duration", "1", "--road-class", "A"],
+        "simulate": ["simulate", str(f3like), "--speed", "80", "--duration", "1",
+                     "--road-class", "A"],
     }
 
 

@@ -70,12 +70,15 @@ class Page(HTMLParser):
         elif tag == "thead":
             self._in_head = False
         elif tag == "table":
-            self.tables.append((self._heading, self._head, self._rows)
+            self.tables.append((self._heading, self._head, self._rows))
+
     def handle_data(self, data: str) -> None:
         if self._in_h3:
             self._heading += data
         if self._cell is not None:
-            self._cell.append(data
+            self._cell.append(data)
+
+
 def parse(path: Path) -> Page:
     page = Page()
     page.feed(path.read_text(encoding="utf-8"))
@@ -84,7 +87,9 @@ def parse(path: Path) -> Page:
 
 
 def invoke(*args: str) -> Result:
-    return CliRunner().invoke(app, list(args)
+    return CliRunner().invoke(app, list(args))
+
+
 @pytest.fixture(scope="module")
 def pmi_run(tmp_path_factory: pytest.TempPathFactory) -> Path:
     out = tmp_path_factory.mktemp("run") / "pmi"
@@ -132,7 +137,9 @@ def test_sweep_run_page(tmp_path: Path) -> None:
     r = invoke("sweep", "--param", "front_gap", "--values", "0,2", "--track", "circuit1",
                "-j", "1", "-q", *FAST, "--out", str(out))
     assert r.exit_code == 0, r.output
-    check_page(out
+    check_page(out)
+
+
 def test_a_users_report_html_is_never_overwritten(pmi_run: Path, tmp_path: Path) -> None:
     run = tmp_path / "copy"
     run.mkdir()
@@ -149,7 +156,9 @@ def test_a_users_report_html_is_never_overwritten(pmi_run: Path, tmp_path: Path)
     assert invoke("report", str(run)).exit_code == 0        # its own page is rewritten
     mine.write_text(mine.read_text(encoding="utf-8") + "<!-- edited -->", encoding="utf-8")
     assert invoke("report", str(run)).exit_code == 1
-    assert mine.read_text(encoding="utf-8").endswith("<!-- edited -->"
+    assert mine.read_text(encoding="utf-8").endswith("<!-- edited -->")
+
+
 def test_not_a_run_directory_exits_2(tmp_path: Path) -> None:
     r = invoke("report", str(tmp_path / "missing"))
     assert r.exit_code == 2 and "RUN_DIR" in r.stderr

@@ -158,7 +158,8 @@ def _json_section(path: Path, name: str, has_csv: bool) -> tuple[str, list[str]]
     parts = [f'<h3 id="{_e(name)}">{_e(name)}</h3>']
     settings = doc.get("settings")
     if isinstance(settings, Mapping):
-        parts.append("<h4>settings</h4>" + _table(["setting", "value"], _flat(settings)))
+        parts.append("<h4>settings</h4>" + _table(["setting", "value"],
+                                                   [[k, _cell(v)] for k, v in _flat(settings)]))
     rest = {k: v for k, v in doc.items() if k not in ("settings", "warnings", "rows", "columns")}
     if rest:
         parts.append("<h4>results and inputs</h4>"
