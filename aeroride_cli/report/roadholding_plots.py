@@ -31,7 +31,6 @@ if TYPE_CHECKING:
 KMH = 3.6
 
 
-
 def _key_label(key: str) -> str:
     """Axis label of a table column, with its unit (normalised values are ratios)."""
     unit = ("-" if key.endswith("_normalised") or key in ("pmi", "rank") else
@@ -39,6 +38,7 @@ def _key_label(key: str) -> str:
             "km/h" if key.endswith("_kmh") else "")
     text = key.replace("_", " ")
     return f"{text} [{unit}]" if unit else text
+
 
 def _axes(ax: Axes | None) -> Axes:
     if ax is not None:
@@ -108,7 +108,18 @@ def road_holding_density_plot(vd: VarianceDensity, index: IndexResult, quantity:
     ax.set_yscale("log")
     ax.set_xlim(0.0, float(np.nanmax(vd.speed * KMH)))
     ax.grid(True, which="both", alpha=0.3)
-    ax.legend(fontsize="small", loc="best")
+    from aeroride_cli.report.plots import failure_flags, shade_speeds
+
+    def flags(d: VarianceDensity) -> dict[str, np.ndarray]:
+        return failure_flags(d.trim, np.asarray(d.unstable, dtype=bool),
+                             finite=np.isfinite(d.pitch_moment) & np.isfinite(d.aerobalance))
+
+    shades = shade_speeds(ax, vd.speed * KMH, flags(vd))
+    if baseline is not None:
+        shades += shade_speeds(ax, baseline.speed * KMH, flags(baseline),
+                               prefix="baseline: ", hatch="//")
+    handles, _ = ax.get_legend_handles_labels()
+    ax.legend(handles=[*handles, *shades], fontsize="small", loc="best")
     return ax
 
 
