@@ -26,6 +26,7 @@ TABLE_COLUMNS: tuple[str, ...] = ("key", "paper", "ours", "tolerance", "result")
 def register(app: typer.Typer) -> None:
     """Add the ``paper`` command to ``app`` (the ``aeroride`` app)."""
     from aeroride_cli import cli as c
+    from aeroride_cli.cli_report import ReportOpt, check_report_option, write_report
 
     @app.command()
     @c._handle_errors
@@ -33,6 +34,7 @@ def register(app: typer.Typer) -> None:
         car: c.CarArg = None,  # type: ignore[valid-type]
         out: c.OutOpt = None,  # type: ignore[valid-type]
         fmt: c.FormatOpt = c.OutputFormat.table,  # type: ignore[valid-type]
+        report: ReportOpt = False,  # type: ignore[valid-type]
     ) -> None:
         """Reproduce the paper: its markers (paper value, ours, pass/fail) and, with
         --out, Figures 4-8 and 10-14 as PNG plus markers.md and markers.csv.
@@ -47,6 +49,7 @@ def register(app: typer.Typer) -> None:
         from aeroride_cli.io.maps import resolve_measured
         from aeroride_cli.report import tables
 
+        check_report_option(report, out)
         path, _, found = c._load_car_checked(car)
         names = [*lib.FIGURES, *lib.MARKER_FILES]
         out_dir = c._prepare_out(out, [path], names)
@@ -61,6 +64,8 @@ def register(app: typer.Typer) -> None:
                     c._warn(found[-1])
         if out_dir is not None:
             lib.write_paper(out_dir, run, result)
+            if report:
+                write_report(out_dir.path)
         df = result.frame()
         df = df[[*MARKER_COLUMNS, *MARKER_EXTRA_COLUMNS]]
 

@@ -12,7 +12,21 @@ from typing import Annotated
 
 import typer
 
-__all__ = ["register", "write_report"]
+__all__ = ["ReportOpt", "check_report_option", "register", "write_report"]
+
+#: The ``--report`` flag of the commands that write a run directory.
+ReportOpt = Annotated[bool, typer.Option(
+    "--report", help="Also write report.html into the --out directory: the run's "
+                     "settings, warnings, tables and figures in one HTML file (as "
+                     "'aeroride report DIR').")]
+
+
+def check_report_option(report: bool, out: object) -> None:
+    """Refuse ``--report`` without ``--out`` (exit 2), before any work is done."""
+    if report and out is None:
+        from aeroride_cli.errors import InputError
+
+        raise InputError("needs --out DIR (the report is written into it)", key="--report")
 
 
 def write_report(directory: Path, title: str | None = None) -> Path:

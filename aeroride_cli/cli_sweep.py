@@ -602,6 +602,7 @@ def register(app: typer.Typer) -> None:
         help="Exit with status 3 when any normalised PMI is above X or any row's index "
              "is incomplete, naming the row(s); the table is still printed and written.")]
     aliases = ", ".join(ALIASES)
+    from aeroride_cli.cli_report import ReportOpt, check_report_option, write_report
 
     @app.command()
     @c._handle_errors
@@ -634,6 +635,7 @@ def register(app: typer.Typer) -> None:
         rank_by: rank_opt = "pmi",
         conditions: gate_opt = None,
         plots: plots_opt = True,
+        report: ReportOpt = False,
         fmt: c.FormatOpt = c.OutputFormat.table,
         out: c.OutOpt = None,
         speed_step: c.SpeedStepOpt = 2.5,
@@ -655,6 +657,7 @@ def register(app: typer.Typer) -> None:
         settings = c._settings(speed_step, max_speed, band, road_class)
         engine = _engine(jobs, backend, scheduler)
         _check_gate(fail_above)
+        check_report_option(report, out)
         rank_by = _rank_option(rank_by)
         gates = _gate_options(conditions)
         if preset is not None and param:
@@ -715,6 +718,8 @@ def register(app: typer.Typer) -> None:
                                           sweep_records(run, complete_first=False), settings,
                                           gate=fail_above))
             _write_set(outdir, files, SWEEP_FILES)
+            if report:
+                write_report(outdir.path)
         _emit(fmt, records, columns, speed_text, doc, _table_columns(columns, rank_by))
         if not quiet:
             c._report_written(outdir)
@@ -738,6 +743,7 @@ def register(app: typer.Typer) -> None:
         quiet: quiet_opt = False,
         fresh: fresh_opt = False,
         plots: plots_opt = True,
+        report: ReportOpt = False,
         fmt: c.FormatOpt = c.OutputFormat.table,
         out: c.OutOpt = None,
         speed_step: Annotated[float | None, typer.Option(
@@ -763,6 +769,7 @@ def register(app: typer.Typer) -> None:
 
         engine = _engine(jobs, backend, scheduler)
         _check_gate(fail_above)
+        check_report_option(report, out)
         rank_by = _rank_option(rank_by)
         m = load_manifest(manifest)
         gates = [*m.gates, *_gate_options(conditions)]
@@ -821,6 +828,8 @@ def register(app: typer.Typer) -> None:
                     sweep_records(run, with_case=True, complete_first=False), tracks, True,
                     f"Normalised PMI - {m.path.name}", gate=gate))
             _write_set(outdir, files, BATCH_FILES)
+            if report:
+                write_report(outdir.path)
         _emit(fmt, records, columns, _speed_text(run), doc, _table_columns(columns, rank_by))
         if not quiet:
             c._report_written(outdir)

@@ -164,3 +164,28 @@ def test_not_a_run_directory_exits_2(tmp_path: Path) -> None:
     assert r.exit_code == 2 and "RUN_DIR" in r.stderr
     r = invoke("report", str(tmp_path))
     assert r.exit_code == 2 and "no JSON, CSV or PNG" in r.stderr
+
+
+def test_sweep_and_batch_report_flag(tmp_path: Path) -> None:
+    out = tmp_path / "sweep"
+    r = invoke("sweep", "--param", "rear_gap", "--values", "6,8", "--track", "circuit1",
+               "-j", "1", "-q", *FAST, "--report", "--out", str(out))
+    assert r.exit_code == 0, r.output
+    page = parse(out / "report.html")
+    assert len(page.srcs) == len(list(out.glob("*.png")))
+    manifest = tmp_path / "m.yaml"
+    manifest.write_text("settings:\n  speed_step: 10\ncars: [f3-baseline]\n"
+                        "tracks: [circuit1]\nsweeps:\n  - param: rear_gap\n"
+                        "    values: [6, 8]\n", encoding="utf-8")
+    out = tmp_path / "batch"
+    r = invoke("batch", str(manifest), "-j", "1", "-q", "--report", "--out", str(out))
+    assert r.exit_code == 0, r.output
+    headings = [h for h, _, _ in parse(out / "report.html").tables]
+    assert "batch.csv" in headings
+
+
+@pytest.mark.parametrize("args", [["sweep", "--param", "rear_gap", "--report"],
+                                  ["paper", "--report"]])
+def test_report_flag_needs_out(args: list[str]) -> None:
+    r = invoke(*args)
+    assert r.exit_code == 2 and "--report" in r.stderr and "--out" in r.stderr
