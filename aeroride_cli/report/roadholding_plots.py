@@ -31,6 +31,15 @@ if TYPE_CHECKING:
 KMH = 3.6
 
 
+def _key_label(key: str) -> str:
+    """Axis label of a table column, with its unit (normalised values are ratios)."""
+    unit = ("-" if key.endswith("_normalised") or key in ("pmi", "rank") else
+            "%" if key.endswith("_pct") else "mm" if key.endswith("_mm") else
+            "km/h" if key.endswith("_kmh") else "")
+    text = key.replace("_", " ")
+    return f"{text} [{unit}]" if unit else text
+
+
 def _axes(ax: Axes | None) -> Axes:
     if ax is not None:
         return ax
@@ -99,7 +108,18 @@ def road_holding_density_plot(vd: VarianceDensity, index: IndexResult, quantity:
     ax.set_yscale("log")
     ax.set_xlim(0.0, float(np.nanmax(vd.speed * KMH)))
     ax.grid(True, which="both", alpha=0.3)
-    ax.legend(fontsize="small", loc="best")
+    from aeroride_cli.report.plots import failure_flags, shade_speeds
+
+    def flags(d: VarianceDensity) -> dict[str, np.ndarray]:
+        return failure_flags(d.operating_points, np.asarray(d.unstable, dtype=bool),
+                             finite=np.isfinite(d.pitch_moment) & np.isfinite(d.aerobalance))
+
+    shades = shade_speeds(ax, vd.speed * KMH, flags(vd))
+    if baseline is not None:
+        shades += shade_speeds(ax, baseline.speed * KMH, flags(baseline),
+                               prefix="baseline: ", hatch="//")
+    handles, _ = ax.get_legend_handles_labels()
+    ax.legend(handles=[*handles, *shades], fontsize="small", loc="best")
     return ax
 
 
@@ -179,8 +199,8 @@ def pareto_plot(records: Sequence[Mapping[str, Any]], track: str, x_key: str,
                    label=f"incomplete, not drawn ({len(apart)})")
     ax.axhline(1.0, color="#bbbbbb", lw=0.8)
     ax.axvline(1.0, color="#bbbbbb", lw=0.8)
-    ax.set_xlabel(x_key.replace("_", " "))
-    ax.set_ylabel(y_key.replace("_", " "))
+    ax.set_xlabel(_key_label(x_key))
+    ax.set_ylabel(_key_label(y_key))
     ax.set_title(track, fontsize="medium")
     ax.grid(True, alpha=0.3)
     ax.legend(fontsize="small", loc="best")
@@ -231,8 +251,8 @@ def objective_figure(history: Sequence[Mapping[str, Any]], objective: str, x_key
                    zorder=4, label="best")
     ax.set_xscale("log")
     ax.set_yscale("log")
-    ax.set_xlabel(x_key.replace("_", " "))
-    ax.set_ylabel(f"objective: {objective} (normalised, mean over tracks)")
+    ax.set_xlabel(_key_label(x_key))
+    ax.set_ylabel(f"objective: {objective} (normalised, mean over tracks) [-]")
     ax.grid(True, alpha=0.3)
     ax.legend(fontsize="small", loc="best")
     fig.suptitle(title or "Optimiser evaluations")
