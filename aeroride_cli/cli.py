@@ -33,7 +33,7 @@ if TYPE_CHECKING:
     import pandas as pd
     from matplotlib.figure import Figure
 
-    from aeroride_cli.model.car import Car, Settings
+    from aeroride_cli.model.car import Car, Settings, Track
     from aeroride_cli.report.files import OutDir
 
 __all__ = ["app", "main"]
@@ -220,6 +220,19 @@ def _load_car(arg: str | None, option: str = "CAR") -> tuple[Path, Car]:
     """Resolve and load a setup; its physical sanity warnings go to stderr."""
     path, car, _ = _load_car_checked(arg, option)
     return path, car
+
+
+def _load_track(arg: str) -> tuple[Path, Track]:
+    """Resolve (a bundled name or a path) and load a ``--track``."""
+    from aeroride_cli.io import load_track, resolve_track
+
+    try:
+        path = resolve_track(arg)
+    except InputError as exc:
+        raise InputError(str(exc), key="--track") from None
+    if not path.exists():
+        raise InputError(f"track file {str(path)!r} not found", key="--track")
+    return path, load_track(path)
 
 
 def _load_car_checked(arg: str | None, option: str = "CAR", label: str = ""
@@ -534,16 +547,8 @@ def pmi(
     if fail_above is not None and not math.isfinite(fail_above):
         raise InputError(f"must be a finite number, got {fail_above:g}", key="--fail-above")
 
-    from aeroride_cli.io import load_track, resolve_track
-
     path, car_, found = _load_car_checked(car)
-    try:
-        track_path = resolve_track(track)
-    except InputError as exc:
-        raise InputError(str(exc), key="--track") from None
-    if not track_path.exists():
-        raise InputError(f"track file {str(track_path)!r} not found", key="--track")
-    track_ = load_track(track_path)
+    track_path, track_ = _load_track(track)
     inputs = [path, track_path]
     base: Car | None = None
     if baseline is not None:

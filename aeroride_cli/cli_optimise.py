@@ -163,7 +163,7 @@ def register(app: typer.Typer) -> None:
         key = objective_key(objective)
         conditions = tuple(parse_condition(t) for t in constraint or [])
 
-        from aeroride_cli.io import load_track, resolve_track, setup_to_dict
+        from aeroride_cli.io import setup_to_dict
 
         path, car_ = c._load_car(car)
         setup = setup_to_dict(car_)
@@ -171,13 +171,9 @@ def register(app: typer.Typer) -> None:
         names = [b.name for b in bounds]
         if len(set(names)) != len(names):
             raise InputError("a parameter is given twice", key="--param")
-        track_paths = []
-        for t in track or DEFAULT_TRACKS:
-            tp = resolve_track(t)
-            if not tp.exists():
-                raise InputError(f"track file {str(tp)!r} not found", key="--track")
-            track_paths.append(tp)
-        tracks = tuple(load_track(tp) for tp in track_paths)
+        loaded = [c._load_track(t) for t in track or DEFAULT_TRACKS]
+        track_paths = [tp for tp, _ in loaded]
+        tracks = tuple(t for _, t in loaded)
         outdir = c._prepare_out(out, [path, *track_paths], OPTIMISE_FILES)
         problem = Problem(setup, str(path), car_, bounds, tracks, settings, key, conditions)
 

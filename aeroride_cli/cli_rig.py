@@ -70,15 +70,7 @@ def register(app: typer.Typer) -> None:
                 raise InputError("give either --speed or --track (the track sets the "
                                  "speeds)", key="--speed")
             from aeroride_cli.analysis import analysis_speeds
-            from aeroride_cli.io import load_track, resolve_track
-
-            try:
-                track_path = resolve_track(track)
-            except InputError as exc:
-                raise InputError(str(exc), key="--track") from None
-            if not track_path.exists():
-                raise InputError(f"track file {str(track_path)!r} not found", key="--track")
-            track_ = load_track(track_path)
+            track_path, track_ = c._load_track(track)
             inputs.append(track_path)
             grid = analysis_speeds(settings, (track_,), full_grid=False)
             speeds_kmh = [float(f"{x * c.KMH:.12g}") for x in grid if x > 0]

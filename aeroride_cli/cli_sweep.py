@@ -756,7 +756,7 @@ def register(app: typer.Typer) -> None:
         _start_workers(jobs, engine, _estimated_setups(param or [], values or [], preset),
                        settings)
 
-        from aeroride_cli.io import load_track, resolve_track, setup_to_dict
+        from aeroride_cli.io import setup_to_dict
         from aeroride_cli.sweep import aliases_hint, sweep_case
 
         if preset is None and not param:
@@ -764,13 +764,9 @@ def register(app: typer.Typer) -> None:
                              key="--param")
         path, car_, found = c._load_car_checked(car)
         specs = parse_param_options(param or [], values or [])
-        track_paths = []
-        for t in track or DEFAULT_TRACKS:
-            tp = resolve_track(t)
-            if not tp.exists():
-                raise InputError(f"track file {str(tp)!r} not found", key="--track")
-            track_paths.append(tp)
-        tracks = [load_track(tp) for tp in track_paths]
+        loaded = [c._load_track(t) for t in track or DEFAULT_TRACKS]
+        track_paths = [tp for tp, _ in loaded]
+        tracks = [t for _, t in loaded]
         case = sweep_case(setup_to_dict(car_), str(path), specs, preset)
         outdir = c._prepare_out(out, [path, *track_paths], SWEEP_FILES)
 
