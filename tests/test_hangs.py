@@ -23,12 +23,10 @@ from pathlib import Path
 from typing import Any
 
 import pytest
-import yaml
 from typer.testing import CliRunner
 
 from aeroride_cli import dask_backend
 from aeroride_cli.cli import app
-from aeroride_cli.io import load_setup, resolve_setup, setup_to_dict
 from tests.outputs import strict_json
 
 FAST = ["--speed-step", "10"]
@@ -64,14 +62,10 @@ def one_paragraph_error(stderr: str, key: str) -> str:
 
 
 @pytest.fixture(scope="module")
-def stall_car(tmp_path_factory: pytest.TempPathFactory) -> Path:
-    """The bundled car with ``rear.bump_stop.gap: 1.0`` and ``rear.spring_rate: 184``."""
-    data = setup_to_dict(load_setup(resolve_setup(None)))
-    data["rear"]["bump_stop"]["gap"] = 1.0
-    data["rear"]["spring_rate"] = 184.0
-    path = tmp_path_factory.mktemp("stall") / "stall.yaml"
-    path.write_text(yaml.safe_dump(data, sort_keys=False))
-    return path
+def stall_car() -> Path:
+    """A car with ``rear.bump_stop.gap: 1.0`` and ``rear.spring_rate: 184`` on a reference
+    F3 car (tests/data/stall_car.yaml)."""
+    return Path(__file__).parent / "data" / "stall_car.yaml"
 
 
 def test_pmi_with_a_root_on_the_stability_limit_finishes_flagged(stall_car: Path) -> None:

@@ -119,7 +119,8 @@ def test_bad_input_exit_2(args: list[str], key: str):
 
 
 def test_divergence_exit_1():
-    """The bundled car runs away at 150 km/h (even on class A): exit 1, one paragraph."""
-    r = run("--speed", "150", "--duration", "2", "--road-class", "A")
+    """A car that runs away at 150 km/h (even on class A): exit 1, one paragraph."""
+    car = Path(__file__).parent / "data" / "runaway_car.yaml"
+    r = run(str(car), "--speed", "150", "--duration", "2", "--road-class", "A")
     assert r.exit_code == 1
     assert "diverge" in r.stderr and "Traceback" not in r.output

@@ -13,6 +13,7 @@ References that do not come from the code under test:
 from __future__ import annotations
 
 from dataclasses import replace
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -27,6 +28,9 @@ from tests.cars import f3_like
 from tests.model.helpers import decoupled_car, no_aero, quarter_axle
 
 GD0_A = road_class_gd0("A")
+
+
+RUNAWAY = Path(__file__).parents[1] / "data" / "runaway_car.yaml"
 
 
 def bundled():
@@ -210,10 +214,11 @@ def test_rough_road_departure_is_reported():
 
 
 def test_divergence_is_reported():
-    """The bundled car at 150 km/h runs away even on class A: the rear ride height seen by
-    the map (induced angle) leaves the range where the quadratic map gives downforce."""
+    """tests/data/runaway_car.yaml at 150 km/h runs away even on class A: the rear ride
+    height seen by the map (induced angle) leaves the range where the quadratic map gives
+    downforce."""
     with pytest.raises(RuntimeError, match="diverge"):
-        S.simulate(bundled(), 150 / 3.6, GD0_A, duration=5.0, seed=1)
+        S.simulate(load_setup(RUNAWAY), 150 / 3.6, GD0_A, duration=5.0, seed=1)
 
 
 def test_same_seed_same_result_other_seed_other_result():
