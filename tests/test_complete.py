@@ -353,7 +353,7 @@ def test_paper_json_has_sanity_warnings(tmp_path: Path) -> None:
 
 def test_sweep_chart_labels_incomplete_rows() -> None:
     """The normalised-PMI chart has no bar for an incomplete row and says so."""
-    from aeroride_cli.cli_sweep import _pmi_chart
+    from aeroride_cli.cli.sweep import _pmi_chart
 
     rows = [{"param": "baseline", "value": None, "track": "c1", "pmi_normalised": 1.0,
              "complete": True},

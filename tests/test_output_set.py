@@ -27,7 +27,7 @@ from typer.testing import CliRunner
 
 from aeroride_cli import sweep
 from aeroride_cli.cli import app
-from aeroride_cli.cli_sweep import BATCH_FILES, SWEEP_FILES
+from aeroride_cli.cli.sweep import BATCH_FILES, SWEEP_FILES
 from aeroride_cli.report import files
 
 FAST = ["--speed-step", "20", "-q", "-j", "1"]

@@ -208,13 +208,9 @@ def test_marker_tables(result: paper.MarkerResult) -> None:
 
 
 def _app():  # type: ignore[no-untyped-def]
-    from aeroride_cli import cli, cli_paper
+    from aeroride_cli.cli import app
 
-    names = {c.name or (c.callback.__name__ if c.callback else "")
-             for c in cli.app.registered_commands}
-    if "paper" not in names:
-        cli_paper.register(cli.app)
-    return cli.app
+    return app
 
 
 def test_cli_paper_writes_figures_and_markers(tmp_path: Path) -> None:

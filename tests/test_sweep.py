@@ -224,7 +224,7 @@ def test_baseline_normalised_exactly_one_and_outputs(tmp_path: Path) -> None:
         assert x["pmi_normalised"] == 1.0 and x["abi_normalised"] == 1.0
     assert rows[4]["pmi_normalised"] != 1.0
     assert rows[0]["pmi"] == rows[2]["pmi"]
-    from aeroride_cli.cli_sweep import ROAD_HOLDING_COLUMNS, TIME_WEIGHTED_COLUMNS
+    from aeroride_cli.cli.sweep import ROAD_HOLDING_COLUMNS, TIME_WEIGHTED_COLUMNS
 
     assert list(rows[0]) == [*sweep_columns(), "grid_dependent", "complete", "coverage",
                              "pmi_partial", "abi_partial", "excluded_speeds_kmh",
@@ -242,7 +242,7 @@ def test_baseline_normalised_exactly_one_and_outputs(tmp_path: Path) -> None:
 
 
 def sweep_columns() -> list[str]:
-    from aeroride_cli.cli_sweep import SWEEP_COLUMNS
+    from aeroride_cli.cli.sweep import SWEEP_COLUMNS
 
     return list(SWEEP_COLUMNS)
 
@@ -336,7 +336,7 @@ def test_chunk_size_from_the_cost_and_the_balance() -> None:
 def test_setup_count_for_the_early_pool_start() -> None:
     """The pool is started from the options alone: 41 x 3 values, the default range (5)
     of a --param without values, and 0 (no early start) for unreadable text."""
-    from aeroride_cli.cli_sweep import _estimated_setups
+    from aeroride_cli.cli.sweep import _estimated_setups
 
     assert _estimated_setups(["rear_gap=0:20:0.5", "front_gap"], ["1,2,3"], None) == 123
     assert _estimated_setups(["rear_gap"], [], None) == 5
@@ -626,7 +626,7 @@ def test_csv_without_pandas_equals_the_pandas_table(tmp_path: Path) -> None:
     """The sweep/batch CSV writer gives the text pandas' to_csv gives for the same frame,
     with incomplete rows (empty cells for withheld numbers), a grid ('p1;p2' params,
     'p=v;q=w' values) and excluded speeds; a CSV sweep does not import pandas."""
-    from aeroride_cli import cli_sweep
+    from aeroride_cli.cli import sweep as cli_sweep
     from aeroride_cli.report import tables
 
     data = setup_to_dict(load_setup(Path(__file__).parent / "data" / "spec_example_car.yaml"))

@@ -1,7 +1,7 @@
 """The ``aeroride simulate`` command: the nonlinear half car on one random road.
 
-:func:`register` adds the command to the Typer app of :mod:`aeroride_cli.cli` and
-reuses that module's option types and error handling. The physics is in
+:func:`register` adds the command to the Typer app of :mod:`aeroride_cli.cli` and reuses
+the option types and error handling of :mod:`aeroride_cli.cli.common`. The physics is in
 :mod:`aeroride_cli.model.simulate`, the tables and plots in
 :mod:`aeroride_cli.report.simulate`; see ``docs/cli.md``.
 
@@ -24,10 +24,10 @@ MAX_DURATION = 3600.0
 
 def register(app: typer.Typer) -> None:
     """Add the ``simulate`` command to ``app`` (the ``aeroride`` app)."""
-    from aeroride_cli import cli as c
+    from aeroride_cli.cli import common as c
 
     @app.command()
-    @c._handle_errors
+    @c.handle_errors
     def simulate(
         car: c.CarArg = None,  # type: ignore[valid-type]
         speed: Annotated[float | None, typer.Option(
@@ -59,19 +59,19 @@ def register(app: typer.Typer) -> None:
         """
         if speed is None:
             raise InputError("give the speed, e.g. --speed 150", key="--speed")
-        v_kmh = c._finite_positive(speed, "--speed", "km/h")
-        dur = c._finite_positive(duration, "--duration", "s")
+        v_kmh = c.finite_positive(speed, "--speed", "km/h")
+        dur = c.finite_positive(duration, "--duration", "s")
         if dur > MAX_DURATION:
             raise InputError(f"must be at most {MAX_DURATION:g} s, got {dur:g}",
                              key="--duration")
         if seed < 0:
             raise InputError(f"must be a non-negative integer, got {seed}", key="--seed")
-        settings = c._settings(2.5, 235.0, band, road_class)
+        settings = c.settings(2.5, 235.0, band, road_class)
         cls = settings.road_class or "C"
-        path, car_, found = c._load_car_checked(car)
+        path, car_, found = c.load_car_checked(car)
         from aeroride_cli.report import simulate as rep
 
-        outdir = c._prepare_out(out, [path], list(rep.SIMULATE_FILES))
+        outdir = c.prepare_out(out, [path], list(rep.SIMULATE_FILES))
 
         from aeroride_cli.model import simulate as lib
         from aeroride_cli.model.road import road_class_gd0
@@ -88,21 +88,21 @@ def register(app: typer.Typer) -> None:
         if result.unstable:
             found.append(f"the linear model is unstable at {v_kmh:g} km/h: linear_var "
                          "describes no steady state")
-            c._warn(found[-1])
+            c.warn(found[-1])
         if result.method != "rk4":
             found.append("the fast right-hand side does not reproduce the half-car "
                          "equations; the slower reference functions were integrated")
-            c._warn(found[-1])
+            c.warn(found[-1])
         for name, frac in (("floor strike", result.floor_strike_fraction),
                            ("tyre lift", result.tyre_lift_fraction)):
             if frac > 0:
                 found.append(f"{name} during {100 * frac:.3g} % of the record")
-                c._warn(found[-1])
+                c.warn(found[-1])
         df = rep.simulate_table(result)
         doc = rep.simulate_dict(result, car_.name, setup=str(path), road_class=cls, seed=seed,
                                 band=settings.band, warnings=found)
         if outdir is not None:
-            c._write_outputs(outdir, {
+            c.write_outputs(outdir, {
                 "simulate.json": tables.to_json(doc),
                 "simulate.csv": tables.to_csv(df),
                 "simulate_time_history.csv": tables.to_csv(rep.time_history_table(result)),
@@ -121,4 +121,4 @@ def register(app: typer.Typer) -> None:
             typer.echo(f"record {dur:g} s after {result.settle:.3g} s settling, RK4 step "
                        f"{result.step * 1e3:.3g} ms, {doc['road_lines']} road lines, "
                        f"road rms {doc['road_rms_mm']:.3g} mm")
-        c._report_written(outdir)
+        c.report_written(outdir)

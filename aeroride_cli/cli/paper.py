@@ -1,9 +1,9 @@
 """The ``aeroride paper`` command: the paper's markers and figures in one command.
 
 :func:`register` adds the command to the Typer app of :mod:`aeroride_cli.cli` and reuses
-that module's option types and error handling (domain errors become exit statuses, heavy
-modules are imported inside the command). The library work is in
-:mod:`aeroride_cli.paper`; see ``docs/paper-reproduction.md``.
+the option types and error handling of :mod:`aeroride_cli.cli.common` (domain errors
+become exit statuses, heavy modules are imported inside the command). The library work
+is in :mod:`aeroride_cli.paper`; see ``docs/paper-reproduction.md``.
 
 This module deliberately does not use ``from __future__ import annotations``: the
 command is defined inside :func:`register` and Typer reads its annotations.
@@ -25,11 +25,11 @@ TABLE_COLUMNS: tuple[str, ...] = ("key", "paper", "ours", "tolerance", "result")
 
 def register(app: typer.Typer) -> None:
     """Add the ``paper`` command to ``app`` (the ``aeroride`` app)."""
-    from aeroride_cli import cli as c
-    from aeroride_cli.cli_report import ReportOpt, check_report_option, write_report
+    from aeroride_cli.cli import common as c
+    from aeroride_cli.cli.report import ReportOpt, check_report_option, write_report
 
     @app.command()
-    @c._handle_errors
+    @c.handle_errors
     def paper(
         car: c.CarArg = None,  # type: ignore[valid-type]
         out: c.OutOpt = None,  # type: ignore[valid-type]
@@ -50,9 +50,9 @@ def register(app: typer.Typer) -> None:
         from aeroride_cli.report import tables
 
         check_report_option(report, out)
-        path, _, found = c._load_car_checked(car)
+        path, _, found = c.load_car_checked(car)
         names = [*lib.FIGURES, *lib.MARKER_FILES]
-        out_dir = c._prepare_out(out, [path], names)
+        out_dir = c.prepare_out(out, [path], names)
         # Measured tables (aero.map, bump_stop.curve) become coefficients first: the
         # variants edit the coefficients.
         run = lib.run_paper(resolve_measured(read_yaml(path), str(path)).data, str(path))
@@ -61,7 +61,7 @@ def register(app: typer.Typer) -> None:
             for idx in indices:
                 if not idx.complete:
                     found.append(f"{key} on {idx.track!r}: " + idx.warnings[-1])
-                    c._warn(found[-1])
+                    c.warn(found[-1])
         if out_dir is not None:
             lib.write_paper(out_dir, run, result)
             if report:
@@ -86,5 +86,5 @@ def register(app: typer.Typer) -> None:
             typer.echo(tables.to_text(df, list(TABLE_COLUMNS)), nl=False)
             typer.echo(f"{result.n_passed} of {len(result.markers)} markers pass")
         else:
-            c._emit(fmt, df, doc)
-        c._report_written(out_dir)
+            c.emit(fmt, df, doc)
+        c.report_written(out_dir)

@@ -392,22 +392,6 @@ def _require_complete_references(run: "SweepRun", with_case: bool) -> None:
             + "; ".join(bad[:10]) + more)
 
 
-def _engine(jobs: int, backend: Any, scheduler: str | None) -> str:
-    from aeroride_cli import cli as c
-
-    if jobs < -1:
-        raise InputError(f"must be 0 (auto), -1 (all cores) or a positive count, got {jobs}",
-                         key="--jobs")
-    if scheduler is not None:
-        if not c._SCHEDULER.match(scheduler):
-            raise InputError(f"must look like tcp://HOST:PORT, got {scheduler!r}",
-                             key="--scheduler")
-        if backend is c.Backend.loky:
-            raise InputError("needs --backend dask", key="--scheduler")
-        backend = c.Backend.dask
-    return str((backend or c.Backend.loky).value)
-
-
 def _count_values(text: str | None) -> int:
     """How many values a ``--values`` text holds (5, the default range, when None); 0
     when it cannot be read (the full validation comes later)."""
@@ -456,7 +440,7 @@ def _execute(cases: Sequence["Case"], settings: "Settings", tracks: Sequence["Tr
              outdir: "OutDir | None", jobs: int, engine: str, scheduler: str | None,
              quiet: bool, fresh: bool) -> "SweepRun":
     """Run the cases with a progress bar (terminal only) and the point store (--out)."""
-    from aeroride_cli import cli as c
+    from aeroride_cli.cli import common as c
     from aeroride_cli.sweep import CHECKPOINT_DIR, PointStore, run_cases
 
     store = PointStore(outdir.path / CHECKPOINT_DIR) if outdir is not None else None
@@ -501,7 +485,7 @@ def _execute(cases: Sequence["Case"], settings: "Settings", tracks: Sequence["Tr
     if not quiet:
         s = run.stats
         saved = f" (saved in {store.directory})" if store is not None else ""
-        c._info(f"{s.total} distinct setup(s): {s.computed} computed, {s.reused} reused"
+        c.info(f"{s.total} distinct setup(s): {s.computed} computed, {s.reused} reused"
                 f"{saved}")
     return run
 
@@ -516,8 +500,8 @@ def _require_some_pmi(records: list[dict[str, Any]]) -> None:
 
 def _warn_rows(records: list[dict[str, Any]]) -> list[str]:
     """Warn on stderr about the rows' flags, one line per kind; the warnings."""
-    from aeroride_cli import cli as c
     from aeroride_cli.analysis import EXCLUSION_REASONS
+    from aeroride_cli.cli import common as c
 
     n = len(records)
     out = []
@@ -543,27 +527,27 @@ def _warn_rows(records: list[dict[str, Any]]) -> list[str]:
     if none:
         out.append(f"{none} of {n} rows have no PMI (fewer than two valid speeds in range)")
     for w in out:
-        c._warn(w)
+        c.warn(w)
     return out
 
 
 def _car_warnings(label: str, path: Path) -> list[str]:
     """Physical sanity warnings of a batch car (:mod:`aeroride_cli.sanity`), printed on
     stderr as for a single run and returned for the JSON ``warnings``."""
-    from aeroride_cli import cli as c
+    from aeroride_cli.cli import common as c
     from aeroride_cli.io import load_setup
     from aeroride_cli.sanity import check_car
 
     found = [f"{label} {path}: {w}" for w in check_car(load_setup(path))]
     for w in found:
-        c._warn(w)
+        c.warn(w)
     return found
 
 
 def _emit(fmt: Any, records: list[dict[str, Any]], columns: Sequence[str],
           speed_text: list[tuple[str, str, str]], doc: Callable[[], dict[str, Any]],
           table_columns: Sequence[str] | None = None) -> None:
-    from aeroride_cli import cli as c
+    from aeroride_cli.cli import common as c
     from aeroride_cli.report import tables
 
     if fmt is c.OutputFormat.json:
@@ -653,7 +637,7 @@ def _write_set(outdir: "OutDir", files: dict[str, bytes | str], members: Sequenc
 
 def register(app: typer.Typer) -> None:
     """Add the ``sweep`` and ``batch`` commands to ``app`` (the ``aeroride`` app)."""
-    from aeroride_cli import cli as c
+    from aeroride_cli.cli import common as c
     from aeroride_cli.params import ALIASES
 
     jobs_opt = Annotated[int, typer.Option(
@@ -691,10 +675,10 @@ def register(app: typer.Typer) -> None:
         help="Exit with status 3 when any normalised PMI is above X or any row's index "
              "is incomplete, naming the row(s); the table is still printed and written.")]
     aliases = ", ".join(ALIASES)
-    from aeroride_cli.cli_report import ReportOpt, check_report_option, write_report
+    from aeroride_cli.cli.report import ReportOpt, check_report_option, write_report
 
     @app.command()
-    @c._handle_errors
+    @c.handle_errors
     def sweep(
         car: c.CarArg = None,
         param: Annotated[list[str] | None, typer.Option(
@@ -743,8 +727,8 @@ def register(app: typer.Typer) -> None:
         value 'p1=v1;p2=v2'. With --out, every finished setup is
         saved as it completes and a re-run of the same command resumes.
         """
-        settings = c._settings(speed_step, max_speed, band, road_class)
-        engine = _engine(jobs, backend, scheduler)
+        settings = c.settings(speed_step, max_speed, band, road_class)
+        engine = c.engine(jobs, backend, scheduler)
         _check_gate(fail_above)
         check_report_option(report, out)
         rank_by = _rank_option(rank_by)
@@ -762,13 +746,13 @@ def register(app: typer.Typer) -> None:
         if preset is None and not param:
             raise InputError(f"give --param (or --preset paper); {aliases_hint()}",
                              key="--param")
-        path, car_, found = c._load_car_checked(car)
+        path, car_, found = c.load_car_checked(car)
         specs = parse_param_options(param or [], values or [])
-        loaded = [c._load_track(t) for t in track or DEFAULT_TRACKS]
+        loaded = [c.load_track(t) for t in track or DEFAULT_TRACKS]
         track_paths = [tp for tp, _ in loaded]
         tracks = [t for _, t in loaded]
         case = sweep_case(setup_to_dict(car_), str(path), specs, preset)
-        outdir = c._prepare_out(out, [path, *track_paths], SWEEP_FILES)
+        outdir = c.prepare_out(out, [path, *track_paths], SWEEP_FILES)
 
         run = _execute([case], settings, tracks, outdir=outdir, jobs=jobs, engine=engine,
                        scheduler=scheduler, quiet=quiet, fresh=fresh)
@@ -811,14 +795,14 @@ def register(app: typer.Typer) -> None:
         _emit(fmt, records, columns, speed_text, doc,
               _table_columns(columns, rank_by, any(t.speed_trace for t in tracks)))
         if not quiet:
-            c._report_written(outdir)
+            c.report_written(outdir)
         _require_complete_references(run, with_case=False)
         _gate(records, fail_above, with_case=False)
         check_gates(records, gates, with_case=False)
         _require_some_pmi(records)
 
     @app.command()
-    @c._handle_errors
+    @c.handle_errors
     def batch(
         manifest: Annotated[Path, typer.Argument(
             metavar="MANIFEST.yaml", show_default=False,
@@ -856,14 +840,14 @@ def register(app: typer.Typer) -> None:
         """
         from aeroride_cli.sweep import load_manifest, manifest_cases
 
-        engine = _engine(jobs, backend, scheduler)
+        engine = c.engine(jobs, backend, scheduler)
         _check_gate(fail_above)
         check_report_option(report, out)
         rank_by = _rank_option(rank_by)
         m = load_manifest(manifest)
         gates = [*m.gates, *_gate_options(conditions)]
         ms = m.settings
-        settings = c._settings(
+        settings = c.settings(
             speed_step if speed_step is not None else ms.get("speed_step", 2.5),
             max_speed if max_speed is not None else ms.get("max_speed", 235.0),
             band if band is not None else ms.get("band", (0.1, 60.0)),
@@ -879,7 +863,7 @@ def register(app: typer.Typer) -> None:
         inputs = [m.path, *m.tracks, *(p for _, p in m.cars)]
         if m.baseline is not None:
             inputs.append(m.baseline)
-        outdir = c._prepare_out(out, inputs, BATCH_FILES)
+        outdir = c.prepare_out(out, inputs, BATCH_FILES)
 
         run = _execute(cases, settings, tracks, outdir=outdir, jobs=jobs, engine=engine,
                        scheduler=scheduler, quiet=quiet, fresh=fresh)
@@ -924,7 +908,7 @@ def register(app: typer.Typer) -> None:
         _emit(fmt, records, columns, _speed_text(run), doc,
               _table_columns(columns, rank_by, any(t.speed_trace for t in tracks)))
         if not quiet:
-            c._report_written(outdir)
+            c.report_written(outdir)
         _require_complete_references(run, with_case=True)
         _gate(records, gate, with_case=True)
         check_gates(records, gates, with_case=True)

@@ -56,10 +56,10 @@ def write_report(directory: Path, title: str | None = None) -> Path:
 
 def register(app: typer.Typer) -> None:
     """Add the ``report`` command to ``app`` (the ``aeroride`` app)."""
-    from aeroride_cli import cli as c
+    from aeroride_cli.cli import common as c
 
     @app.command()
-    @c._handle_errors
+    @c.handle_errors
     def report(
         run_dir: Annotated[Path, typer.Argument(
             metavar="RUN_DIR", show_default=False,
@@ -76,4 +76,4 @@ def register(app: typer.Typer) -> None:
         overwritten (exit 1).
         """
         path = write_report(run_dir.expanduser(), title)
-        c._info(f"wrote {path.name} to {path.parent}")
+        c.info(f"wrote {path.name} to {path.parent}")

@@ -1,7 +1,7 @@
 """The ``aeroride rig`` command: the 7-post-rig arrangement that reproduces the track.
 
 :func:`register` adds the command to the Typer app of :mod:`aeroride_cli.cli` and reuses
-that module's option types and error handling. The physics is in
+the option types and error handling of :mod:`aeroride_cli.cli.common`. The physics is in
 :mod:`aeroride_cli.model.rig`, the table and plot in :mod:`aeroride_cli.report.rig`; see
 ``docs/cli.md``.
 
@@ -21,10 +21,10 @@ RIG_FILES: tuple[str, ...] = ("rig.csv", "rig_variance.png")
 
 def register(app: typer.Typer) -> None:
     """Add the ``rig`` command to ``app`` (the ``aeroride`` app)."""
-    from aeroride_cli import cli as c
+    from aeroride_cli.cli import common as c
 
     @app.command()
-    @c._handle_errors
+    @c.handle_errors
     def rig(
         car: c.CarArg = None,  # type: ignore[valid-type]
         speed: Annotated[list[float] | None, typer.Option(
@@ -61,8 +61,8 @@ def register(app: typer.Typer) -> None:
         from aeroride_cli.model.car import speed_grid
         from aeroride_cli.model.road import road_class_gd0
 
-        settings = c._settings(speed_step, max_speed, band, road_class)
-        path, car_, found = c._load_car_checked(car)
+        settings = c.settings(speed_step, max_speed, band, road_class)
+        path, car_, found = c.load_car_checked(car)
         inputs = [path]
         track_ = None
         if track is not None:
@@ -70,16 +70,16 @@ def register(app: typer.Typer) -> None:
                 raise InputError("give either --speed or --track (the track sets the "
                                  "speeds)", key="--speed")
             from aeroride_cli.analysis import analysis_speeds
-            track_path, track_ = c._load_track(track)
+            track_path, track_ = c.load_track(track)
             inputs.append(track_path)
             grid = analysis_speeds(settings, (track_,), full_grid=False)
             speeds_kmh = [float(f"{x * c.KMH:.12g}") for x in grid if x > 0]
         elif speed:
-            speeds_kmh = sorted({c._finite_positive(s, "--speed", "km/h") for s in speed})
+            speeds_kmh = sorted({c.finite_positive(s, "--speed", "km/h") for s in speed})
         else:
             grid = speed_grid(settings.speed_step, settings.max_speed)
             speeds_kmh = [float(f"{x * c.KMH:.12g}") for x in grid if x > 0]
-        outdir = c._prepare_out(out, inputs, list(RIG_FILES))
+        outdir = c.prepare_out(out, inputs, list(RIG_FILES))
 
         from aeroride_cli.model.rig import rig_equivalence, rig_index
         from aeroride_cli.report import rig as report
@@ -90,7 +90,7 @@ def register(app: typer.Typer) -> None:
         result = rig_equivalence(car_, np.array(speeds_kmh) / c.KMH, settings.band,
                                  settings.refine)
         df = report.rig_table(result, gd0)
-        found += c._status_warnings(df["speed_kmh"].to_numpy() / c.KMH,
+        found += c.status_warnings(df["speed_kmh"].to_numpy() / c.KMH,
                                     df["status"].to_numpy())
         index = None
         if track_ is not None:
@@ -98,7 +98,7 @@ def register(app: typer.Typer) -> None:
                                     rig_index(result, gd0, settings.speed_step,
                                               track_.speed_min, track_.speed_max))
         if outdir is not None:
-            c._write_outputs(outdir, {
+            c.write_outputs(outdir, {
                 "rig.csv": tables.to_csv(df),
                 "rig_variance.png": lambda: report.rig_figure(result, gd0, cls, car_.name,
                                                               index),
@@ -112,5 +112,5 @@ def register(app: typer.Typer) -> None:
             typer.echo(tables.to_text(df), nl=False)
             typer.echo(report.rig_index_text(index), nl=False)
         else:
-            c._emit(fmt, df, doc)
-        c._report_written(outdir)
+            c.emit(fmt, df, doc)
+        c.report_written(outdir)

@@ -1,7 +1,7 @@
 """The ``aeroride fit`` commands: aero maps and bump-stop curves from measured tables.
 
 :func:`register` adds the ``fit`` sub-app to the ``aeroride`` app and reuses
-:mod:`aeroride_cli.cli`'s error handling and output helpers. The fits are in
+:mod:`aeroride_cli.cli.common`'s error handling and output helpers. The fits are in
 :mod:`aeroride_cli.fit`, the table reader in :mod:`aeroride_cli.io.tables`, the plots in
 :mod:`aeroride_cli.report.fit_plots`.
 
@@ -124,9 +124,9 @@ def aero(
     aero_fit.json and aero_fit.png (measured vs fitted lines per front ride height, and
     the map of the errors).
     """
-    from aeroride_cli import cli as c
+    from aeroride_cli.cli import common as c
 
-    @c._handle_errors
+    @c.handle_errors
     def run() -> None:
         from aeroride_cli.errors import InputError
         from aeroride_cli.fit import aero_terms
@@ -139,13 +139,13 @@ def aero(
         if form is not None and form.lower() not in ("cm", "ab"):
             raise InputError(f"must be cm or ab, got {form!r}", key="--form")
         _check_table_arg(table, "TABLE")
-        outdir = c._prepare_out(out, [table], ["aero_fit.json", "aero_fit.png"])
+        outdir = c.prepare_out(out, [table], ["aero_fit.json", "aero_fit.png"])
         fit = read_aero_fit(table, degree, form.lower() if form else None)
         doc = fit.as_dict()
         if outdir is not None:
             from aeroride_cli.report import fit_plots
 
-            c._write_outputs(outdir, {
+            c.write_outputs(outdir, {
                 "aero_fit.json": json.dumps(doc, indent=2) + "\n",
                 "aero_fit.png": lambda: fit_plots.aero_fit_figure(fit),
             })
@@ -168,7 +168,7 @@ def aero(
             typer.echo(_table_text(err), nl=False)
             typer.echo(f"range: front {fit.range_front[0]:g}-{fit.range_front[1]:g} mm, "
                        f"rear {fit.range_rear[0]:g}-{fit.range_rear[1]:g} mm")
-        c._report_written(outdir)
+        c.report_written(outdir)
 
     run()
 
@@ -191,9 +191,9 @@ def bump_stop(
     (exit 2). --format yaml prints a bump_stop: block; --out writes bump_stop_fit.json
     and bump_stop_fit.png (measured vs fitted force, and the rate).
     """
-    from aeroride_cli import cli as c
+    from aeroride_cli.cli import common as c
 
-    @c._handle_errors
+    @c.handle_errors
     def run() -> None:
         from aeroride_cli.errors import InputError
         from aeroride_cli.io.maps import read_bump_stop_fit
@@ -201,13 +201,13 @@ def bump_stop(
         if not (math.isfinite(gap) and gap >= 0):
             raise InputError(f"must be a number of mm >= 0, got {gap:g}", key="--gap")
         _check_table_arg(curve, "CURVE")
-        outdir = c._prepare_out(out, [curve], ["bump_stop_fit.json", "bump_stop_fit.png"])
+        outdir = c.prepare_out(out, [curve], ["bump_stop_fit.json", "bump_stop_fit.png"])
         fit = read_bump_stop_fit(curve)
         doc = fit.as_dict()
         if outdir is not None:
             from aeroride_cli.report import fit_plots
 
-            c._write_outputs(outdir, {
+            c.write_outputs(outdir, {
                 "bump_stop_fit.json": json.dumps(doc, indent=2) + "\n",
                 "bump_stop_fit.png": lambda: fit_plots.bump_stop_fit_figure(fit),
             })
@@ -230,7 +230,7 @@ def bump_stop(
             typer.echo(f"error: max {_pct(fit.error.max_pct)}, rms {_pct(fit.error.rms_pct)} "
                        "of full scale")
             typer.echo(f"range: {fit.range_mm[0]:g}-{fit.range_mm[1]:g} mm")
-        c._report_written(outdir)
+        c.report_written(outdir)
 
     run()
 

@@ -1,9 +1,9 @@
 """The ``aeroride optimise`` command (library: :mod:`aeroride_cli.optimise`).
 
-:func:`register` adds it to the Typer app of :mod:`aeroride_cli.cli`, reusing that
-module's options and error handling. No ``from __future__ import annotations``: Typer
-reads the annotations of the command defined inside :func:`register`.
-"""
+:func:`register` adds it to the Typer app of :mod:`aeroride_cli.cli`, reusing the
+options and error handling of :mod:`aeroride_cli.cli.common`. No ``from __future__
+import annotations``: Typer reads the annotations of the command defined inside
+:func:`register`."""
 
 import sys
 from typing import TYPE_CHECKING, Annotated, Any
@@ -85,12 +85,12 @@ def _text(problem: "Problem", run: "Run", interrupted: bool) -> str:
 
 def register(app: typer.Typer) -> None:
     """Add ``optimise`` to ``app`` (the ``aeroride`` app)."""
-    from aeroride_cli import cli as c
+    from aeroride_cli.cli import common as c
     from aeroride_cli.optimise import METHODS, OBJECTIVE_ALIASES
     from aeroride_cli.params import ALIASES
 
     @app.command()
-    @c._handle_errors
+    @c.handle_errors
     def optimise(
         car: c.CarArg = None,
         param: Annotated[list[str] | None, typer.Option(
@@ -146,13 +146,13 @@ def register(app: typer.Typer) -> None:
         writes best.yaml (a setup file), optimise_history.csv (kept up to date as the
         search runs, so Ctrl-C keeps it), optimise.json and optimise.png.
         """
-        from aeroride_cli.cli_sweep import Interrupted, _engine
+        from aeroride_cli.cli.sweep import Interrupted
         from aeroride_cli.constraints import parse_condition
         from aeroride_cli.optimise import Problem, Run, objective_key, parse_bound
         from aeroride_cli.optimise import optimise as run_optimise
 
-        settings = c._settings(speed_step, max_speed, band, road_class)
-        engine = _engine(jobs, backend, scheduler)
+        settings = c.settings(speed_step, max_speed, band, road_class)
+        engine = c.engine(jobs, backend, scheduler)
         if method not in METHODS:
             raise InputError(f"expected one of {', '.join(METHODS)}, got {method!r}",
                              key="--method")
@@ -165,16 +165,16 @@ def register(app: typer.Typer) -> None:
 
         from aeroride_cli.io import setup_to_dict
 
-        path, car_ = c._load_car(car)
+        path, car_ = c.load_car(car)
         setup = setup_to_dict(car_)
         bounds = tuple(parse_bound(p, setup) for p in param)
         names = [b.name for b in bounds]
         if len(set(names)) != len(names):
             raise InputError("a parameter is given twice", key="--param")
-        loaded = [c._load_track(t) for t in track or DEFAULT_TRACKS]
+        loaded = [c.load_track(t) for t in track or DEFAULT_TRACKS]
         track_paths = [tp for tp, _ in loaded]
         tracks = tuple(t for _, t in loaded)
-        outdir = c._prepare_out(out, [path, *track_paths], OPTIMISE_FILES)
+        outdir = c.prepare_out(out, [path, *track_paths], OPTIMISE_FILES)
         problem = Problem(setup, str(path), car_, bounds, tracks, settings, key, conditions)
 
         run = Run()
@@ -246,7 +246,7 @@ def register(app: typer.Typer) -> None:
                 files["optimise.png"] = lambda: objective_figure(
                     rows, key, "cpl_variation_front_normalised_mean",
                     f"{car_.name}: {key} against front CPL variation (normalised)")
-            c._write_outputs(outdir, files)
+            c.write_outputs(outdir, files)
         if interrupted:
             sys.stderr.write(_text(problem, run, True))
             if outdir is not None:
@@ -261,7 +261,7 @@ def register(app: typer.Typer) -> None:
         else:
             typer.echo(_text(problem, run, False), nl=False)
         if not quiet:
-            c._report_written(outdir)
+            c.report_written(outdir)
         if run.best is None:
             raise ComputationError(f"no feasible setup in {len(run.history)} evaluations: "
                                    "relax a --constraint, widen a --param range or raise "
