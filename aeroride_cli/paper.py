@@ -7,12 +7,12 @@ publishes how it behaves (``docs/paper-reproduction.md``). This module
 - evaluates those published observations ("markers") on a car, returning a
   :class:`MarkerResult` with the paper's value, ours, the tolerance and pass/fail;
 - builds the paper's Fig. 12 setup variants from a baseline setup;
-- runs everything the paper's figures need once (:func:`run_paper`) and writes
-  Figures 4, 5, 6, 7, 8, 10, 11, 12, 13 and 14 plus the marker tables
-  (:func:`write_paper`).
+- runs everything the paper's figures need once (:func:`run_paper`); the figures
+  (4, 5, 6, 7, 8, 10, 11, 12, 13 and 14, files :data:`FIGURES`) and the marker tables
+  are written by :func:`aeroride_cli.report.paper_plots.write_paper`.
 
 Library layer: SI inside, engineering units (mm, km/h, Hz) only in the marker values
-and tables. matplotlib is imported only by :func:`write_paper`.
+and tables. No matplotlib.
 
 Markers whose paper values cannot all be met by one plausible car (see
 ``docs/paper-reproduction.md``) carry a ``conflict`` note in :data:`MARKERS`; the
@@ -46,8 +46,6 @@ from aeroride_cli.model.car import Car, Settings, Track
 if TYPE_CHECKING:
     import pandas as pd
 
-    from aeroride_cli.report.files import OutDir
-
 __all__ = [
     "FIGURES",
     "MARKERS",
@@ -68,7 +66,6 @@ __all__ = [
     "variance_drop",
     "variant_setup",
     "variant_setups",
-    "write_paper",
 ]
 
 KMH = 3.6
@@ -762,7 +759,7 @@ def evaluate_markers(run: PaperRun) -> MarkerResult:
 # figures
 
 
-#: Figure files written by :func:`write_paper`: name -> paper figure.
+#: Figure files (:func:`aeroride_cli.report.paper_plots.write_paper`): name -> figure.
 FIGURES: dict[str, str] = {
     "fig04_ride_heights.png": "Fig. 4",
     "fig05_aero_coefficients.png": "Fig. 5",
@@ -776,37 +773,3 @@ FIGURES: dict[str, str] = {
     "fig14_pmi.png": "Fig. 14",
 }
 MARKER_FILES = ("markers.md", "markers.csv")
-
-
-def write_paper(out: OutDir, run: PaperRun, result: MarkerResult | None = None,
-                dpi: int = 100) -> list[Path]:
-    """Write the paper's figures (PNG) and the marker tables into an output directory.
-
-    Parameters
-    ----------
-    out : OutDir
-        From :func:`aeroride_cli.report.files.prepare_out_dir`.
-    run : PaperRun
-        With every variant of :data:`VARIANTS`.
-    result : MarkerResult, optional
-        Evaluated when not given.
-    dpi : int
-        PNG resolution (100 keeps the files small).
-
-    Returns
-    -------
-    list of Path
-        The files written, figures first.
-    """
-    from aeroride_cli.report import paper_plots as pp
-    from aeroride_cli.report.plots import figure_png
-
-    result = result or evaluate_markers(run)
-    makers = pp.paper_figures(run)
-    written = []
-    for name in FIGURES:
-        fig = makers[name]()
-        written.append(out.write(name, figure_png(fig, dpi=dpi)))
-    written.append(out.write("markers.md", result.markdown()))
-    written.append(out.write("markers.csv", result.csv()))
-    return written

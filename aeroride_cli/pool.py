@@ -9,6 +9,7 @@ the work is submitted. This module imports nothing heavy until it starts a pool.
 
 from __future__ import annotations
 
+import importlib
 import os
 from typing import Any
 
@@ -59,18 +60,21 @@ def executor(jobs: int) -> Any:
     return get_memmapping_executor(jobs, timeout=IDLE_TIMEOUT, env=THREAD_ENV)
 
 
-def _warm_up() -> None:
-    """Import the sweep engine in a worker (what its first task would do)."""
-    import aeroride_cli.sweep  # noqa: F401
+def _warm_up(module: str) -> None:
+    """Import ``module`` in a worker (what its first task would do)."""
+    importlib.import_module(module)
 
 
-def start_workers(jobs: int) -> None:
-    """Start ``jobs`` worker processes and have them import the engine, without waiting.
+def start_workers(jobs: int, module: str) -> None:
+    """Start ``jobs`` worker processes and have them import ``module`` (the engine whose
+    functions the work will run, e.g. ``"aeroride_cli.sweep"``), without waiting.
 
-    Nothing is started for ``jobs`` below 2 (the sweep runs in process).
+    Nothing is started for ``jobs`` below 2 (the sweep runs in process). The module is
+    named rather than imported here, so the main process does not pay for its import
+    before the workers start.
     """
     if jobs < 2:
         return
     ex = executor(jobs)
     for _ in range(jobs):
-        ex.submit(_warm_up)
+        ex.submit(_warm_up, module)

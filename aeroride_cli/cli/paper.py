@@ -48,6 +48,7 @@ def register(app: typer.Typer) -> None:
         from aeroride_cli.io import read_yaml
         from aeroride_cli.io.maps import resolve_measured
         from aeroride_cli.report import tables
+        from aeroride_cli.report.paper_plots import write_paper
 
         check_report_option(report, out)
         path, _, found = c.load_car_checked(car)
@@ -63,7 +64,7 @@ def register(app: typer.Typer) -> None:
                     found.append(f"{key} on {idx.track!r}: " + idx.warnings[-1])
                     c.warn(found[-1])
         if out_dir is not None:
-            lib.write_paper(out_dir, run, result)
+            write_paper(out_dir, run, result)
             if report:
                 write_report(out_dir.path)
         df = result.frame()

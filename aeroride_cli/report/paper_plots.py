@@ -26,9 +26,12 @@ from matplotlib.figure import Figure  # noqa: E402
 from aeroride_cli.report import plots  # noqa: E402
 
 if TYPE_CHECKING:
+    from pathlib import Path
+
     from aeroride_cli.analysis import FrequencyResponse, VarianceDensity
     from aeroride_cli.model.car import Track
-    from aeroride_cli.paper import PaperRun
+    from aeroride_cli.paper import MarkerResult, PaperRun
+    from aeroride_cli.report.files import OutDir
 
 __all__ = [
     "FIG10_SPEEDS_KMH",
@@ -40,6 +43,7 @@ __all__ = [
     "paper_figures",
     "pmi_comparison_figure",
     "sensitivity_figure",
+    "write_paper",
 ]
 
 KMH = 3.6
@@ -92,7 +96,7 @@ def gain_vs_speed_figure(result: FrequencyResponse, car: str = "") -> Figure:
         plots.gain_plot(result, out, ax)
     v = result.speed * KMH
     norm = Normalize(vmin=float(v.min()), vmax=float(v.max()))
-    fig.colorbar(ScalarMappable(norm=norm, cmap=plots._speed_cmap()), ax=list(axes),
+    fig.colorbar(ScalarMappable(norm=norm, cmap=plots.speed_cmap()), ax=list(axes),
                  label=_SPEED + " (darker = faster)", shrink=0.85)
     fig.suptitle(f"Aerobalance and pitch moment gain per metre of road - {car}".rstrip(" -"))
     return fig
@@ -263,3 +267,36 @@ def paper_figures(run: PaperRun) -> dict[str, Callable[[], Figure]]:
         "fig13_aero_sensitivity.png": lambda: aero_sensitivity_figure(run),
         "fig14_pmi.png": lambda: pmi_comparison_figure(run),
     }
+
+
+def write_paper(out: OutDir, run: PaperRun, result: MarkerResult | None = None,
+                dpi: int = 100) -> list[Path]:
+    """Write the paper's figures (PNG) and the marker tables into an output directory.
+
+    Parameters
+    ----------
+    out : OutDir
+        From :func:`aeroride_cli.report.files.prepare_out_dir`.
+    run : PaperRun
+        With every variant of :data:`aeroride_cli.paper.VARIANTS`.
+    result : MarkerResult, optional
+        Evaluated when not given.
+    dpi : int
+        PNG resolution (100 keeps the files small).
+
+    Returns
+    -------
+    list of Path
+        The files written, figures first.
+    """
+    from aeroride_cli.paper import FIGURES, evaluate_markers
+
+    result = result or evaluate_markers(run)
+    makers = paper_figures(run)
+    written = []
+    for name in FIGURES:
+        fig = makers[name]()
+        written.append(out.write(name, plots.figure_png(fig, dpi=dpi)))
+    written.append(out.write("markers.md", result.markdown()))
+    written.append(out.write("markers.csv", result.csv()))
+    return written

@@ -50,6 +50,11 @@ if TYPE_CHECKING:
 
 __all__ = [
     "FAMILY_SPEEDS_KMH",
+    "draw_legend",
+    "speed_cmap",
+    "stacked_figure",
+    "style_axes",
+    "target_axes",
     "aero_plot",
     "damping_plot",
     "eigenvalue_plot",
@@ -102,20 +107,22 @@ DAMPING_CLIP = 1.2
 MAX_WIDTH_PX = 2000
 
 
-def _speed_cmap() -> Colormap:
+def speed_cmap() -> Colormap:
     """Light (slow) to dark (fast): the paper's 'darker = faster'."""
     base = colormaps["viridis_r"]
     return LinearSegmentedColormap.from_list("speed", base(np.linspace(0.0, 0.95, 256)))
 
 
-def _axes(ax: Axes | None, figsize: tuple[float, float] = (7.0, 4.0)) -> Axes:
+def target_axes(ax: Axes | None, figsize: tuple[float, float] = (7.0, 4.0)) -> Axes:
+    """``ax``, or the axes of a new figure of ``figsize`` [in] when None."""
     if ax is not None:
         return ax
     fig = Figure(figsize=figsize, layout="constrained")
     return fig.add_subplot()
 
 
-def _style(ax: Axes) -> None:
+def style_axes(ax: Axes) -> None:
+    """The house style of every plot: major and light minor grid lines."""
     ax.grid(True, which="major", alpha=0.35)
     ax.grid(True, which="minor", alpha=0.12)
 
@@ -214,7 +221,8 @@ def _trim_flags(trim: TrimResult, unstable: np.ndarray | None = None) -> dict[st
     return failure_flags(trim, unstable)
 
 
-def _legend(ax: Axes, extra: Sequence[Any] = (), **kw: Any) -> None:
+def draw_legend(ax: Axes, extra: Sequence[Any] = (), **kw: Any) -> None:
+    """A legend of the labelled artists of ``ax`` plus ``extra`` handles (none when empty)."""
     handles, _ = ax.get_legend_handles_labels()
     handles = list(handles) + list(extra)
     if handles:
@@ -227,21 +235,21 @@ def _legend(ax: Axes, extra: Sequence[Any] = (), **kw: Any) -> None:
 
 def ride_height_plot(trim: TrimResult, ax: Axes | None = None) -> Axes:
     """Front and rear ride heights vs speed. [mm, km/h]"""
-    ax = _axes(ax)
+    ax = target_axes(ax)
     v = trim.speed * KMH
     ax.plot(v, trim.ride_height_front * MM, color=FRONT, label="front $h_f$")
     ax.plot(v, trim.ride_height_rear * MM, color=REAR, label="rear $h_r$")
     ax.axhline(0.0, color="k", lw=0.8)
     ax.set_ylabel("ride height [mm]")
     ax.set_xlabel(_SPEED_LABEL)
-    _style(ax)
-    _legend(ax, shade_speeds(ax, v, _trim_flags(trim)))
+    style_axes(ax)
+    draw_legend(ax, shade_speeds(ax, v, _trim_flags(trim)))
     return ax
 
 
 def travel_plot(trim: TrimResult, ax: Axes | None = None) -> Axes:
     """Tyre deflection (solid) and suspension bump travel (dashed) vs speed. [mm]"""
-    ax = _axes(ax)
+    ax = target_axes(ax)
     v = trim.speed * KMH
     ax.plot(v, trim.tyre_deflection_front * MM, color=FRONT, label="front tyre")
     ax.plot(v, trim.tyre_deflection_rear * MM, color=REAR, label="rear tyre")
@@ -249,21 +257,21 @@ def travel_plot(trim: TrimResult, ax: Axes | None = None) -> Axes:
     ax.plot(v, trim.travel_rear * MM, color=REAR, ls="--", label="rear suspension")
     ax.set_ylabel("deflection / travel [mm]")
     ax.set_xlabel(_SPEED_LABEL)
-    _style(ax)
-    _legend(ax, shade_speeds(ax, v, _trim_flags(trim)), ncol=2)
+    style_axes(ax)
+    draw_legend(ax, shade_speeds(ax, v, _trim_flags(trim)), ncol=2)
     return ax
 
 
 def pitch_plot(trim: TrimResult, ax: Axes | None = None) -> Axes:
     """Pitch angle (nose-up positive) vs speed. [deg]"""
-    ax = _axes(ax)
+    ax = target_axes(ax)
     v = trim.speed * KMH
     ax.plot(v, trim.pitch * DEG, color="k", label="pitch (nose up +)")
     ax.axhline(0.0, color="k", lw=0.6, alpha=0.5)
     ax.set_ylabel("pitch [deg]")
     ax.set_xlabel(_SPEED_LABEL)
-    _style(ax)
-    _legend(ax, shade_speeds(ax, v, _trim_flags(trim)))
+    style_axes(ax)
+    draw_legend(ax, shade_speeds(ax, v, _trim_flags(trim)))
     return ax
 
 
@@ -278,18 +286,19 @@ def aero_plot(trim: TrimResult, quantity: str, ax: Axes | None = None) -> Axes:
     ----------
     quantity : {'cz', 'cm', 'aerobalance'}
     """
-    ax = _axes(ax)
+    ax = target_axes(ax)
     label, colour = _AERO[quantity]
     v = trim.speed * KMH
     ax.plot(v, getattr(trim, quantity), color=colour)
     ax.set_ylabel(label)
     ax.set_xlabel(_SPEED_LABEL)
-    _style(ax)
-    _legend(ax, shade_speeds(ax, v, _trim_flags(trim)))
+    style_axes(ax)
+    draw_legend(ax, shade_speeds(ax, v, _trim_flags(trim)))
     return ax
 
 
-def _stack(n: int, title: str, height: float = 2.6) -> tuple[Figure, list[Axes]]:
+def stacked_figure(n: int, title: str, height: float = 2.6) -> tuple[Figure, list[Axes]]:
+    """A figure of ``n`` panels above each other sharing the x axis; ``height`` per panel. [in]"""
     fig = Figure(figsize=(7.5, 0.6 + height * n), layout="constrained")
     axes = list(fig.subplots(n, 1, sharex=True, squeeze=False)[:, 0])
     fig.suptitle(title)
@@ -298,7 +307,7 @@ def _stack(n: int, title: str, height: float = 2.6) -> tuple[Figure, list[Axes]]
 
 def trim_ride_heights_figure(trim: TrimResult, car: str = "") -> Figure:
     """Paper Fig. 4: ride heights, tyre deflection and travel, pitch vs speed."""
-    fig, axes = _stack(3, f"Trim: ride heights, deflections and pitch - {car}".rstrip(" -"))
+    fig, axes = stacked_figure(3, f"Trim: ride heights, deflections and pitch - {car}".rstrip(" -"))
     ride_height_plot(trim, axes[0])
     travel_plot(trim, axes[1])
     pitch_plot(trim, axes[2])
@@ -309,7 +318,7 @@ def trim_ride_heights_figure(trim: TrimResult, car: str = "") -> Figure:
 
 def trim_aero_figure(trim: TrimResult, car: str = "") -> Figure:
     """Paper Fig. 5: C_z, C_m and aerobalance vs speed."""
-    fig, axes = _stack(3, f"Trim: aerodynamic coefficients - {car}".rstrip(" -"))
+    fig, axes = stacked_figure(3, f"Trim: aerodynamic coefficients - {car}".rstrip(" -"))
     for ax, q in zip(axes, ("cz", "cm", "aerobalance"), strict=True):
         aero_plot(trim, q, ax)
     for ax in axes[1:]:          # the shading legend once, on the top panel
@@ -344,7 +353,7 @@ def frequency_plot(result: ModesResult, ax: Axes | None = None, *,
     modes : sequence of str, optional
         Names of :data:`~aeroride_cli.model.modes.MODE_NAMES` to draw (all when None).
     """
-    ax = _axes(ax)
+    ax = target_axes(ax)
     m = result.modes
     v = m.speed * KMH
     names = MODE_NAMES[:m.frequency.shape[1]]
@@ -355,15 +364,15 @@ def frequency_plot(result: ModesResult, ax: Axes | None = None, *,
         ax.set_ylim(bottom=0.0)
     ax.set_ylabel("natural frequency [Hz]")
     ax.set_xlabel(_SPEED_LABEL)
-    _style(ax)
-    _legend(ax, shade_speeds(ax, v, _modes_flags(result)), loc="upper left",
+    style_axes(ax)
+    draw_legend(ax, shade_speeds(ax, v, _modes_flags(result)), loc="upper left",
             bbox_to_anchor=(1.01, 1.0), borderaxespad=0.0)
     return ax
 
 
 def damping_plot(result: ModesResult, ax: Axes | None = None) -> Axes:
     """Damping ratio of each named mode vs speed (overdamped modes show >= 1). [-]"""
-    ax = _axes(ax)
+    ax = target_axes(ax)
     m = result.modes
     v = m.speed * KMH
     for j, name in enumerate(MODE_NAMES[:m.damping_ratio.shape[1]]):
@@ -379,8 +388,8 @@ def damping_plot(result: ModesResult, ax: Axes | None = None) -> Axes:
                 fontsize="x-small", bbox={"facecolor": "white", "alpha": 0.8, "lw": 0})
     ax.set_ylabel("damping ratio [-]")
     ax.set_xlabel(_SPEED_LABEL)
-    _style(ax)
-    _legend(ax, shade_speeds(ax, v, _modes_flags(result)), loc="upper left",
+    style_axes(ax)
+    draw_legend(ax, shade_speeds(ax, v, _modes_flags(result)), loc="upper left",
             bbox_to_anchor=(1.01, 1.0), borderaxespad=0.0)
     return ax
 
@@ -388,7 +397,7 @@ def damping_plot(result: ModesResult, ax: Axes | None = None) -> Axes:
 def modes_frequency_damping_figure(result: ModesResult, car: str = "") -> Figure:
     """Paper Fig. 7: natural frequencies (sprung and hop modes in their own panels) and
     damping ratios vs speed."""
-    fig, axes = _stack(3, f"Modes - {car}".rstrip(" -"), height=2.7)
+    fig, axes = stacked_figure(3, f"Modes - {car}".rstrip(" -"), height=2.7)
     frequency_plot(result, axes[0], modes=SPRUNG_MODES)
     axes[0].set_title("sprung modes (body)", fontsize="medium")
     frequency_plot(result, axes[1], modes=HOP_MODES)
@@ -405,7 +414,7 @@ def modes_frequency_damping_figure(result: ModesResult, car: str = "") -> Figure
         if legend is not None:
             legend.remove()
     hop, _ = axes[1].get_legend_handles_labels()
-    _legend(axes[0], [*hop, *patches], loc="upper left", bbox_to_anchor=(1.01, 1.0),
+    draw_legend(axes[0], [*hop, *patches], loc="upper left", bbox_to_anchor=(1.01, 1.0),
             borderaxespad=0.0)
     return fig
 
@@ -422,10 +431,10 @@ def eigenvalue_plot(result: ModesResult, ax: Axes | None = None, *,
     colorbar : bool
         Add a speed colour bar.
     """
-    ax = _axes(ax, (6.0, 5.0))
+    ax = target_axes(ax, (6.0, 5.0))
     m = result.modes
     v = m.speed * KMH
-    cmap = _speed_cmap()
+    cmap = speed_cmap()
     norm = Normalize(vmin=float(np.nanmin(v)), vmax=float(max(np.nanmax(v), 1e-9)))
     if modes is None:
         lam = m.eigenvalues
@@ -447,7 +456,7 @@ def eigenvalue_plot(result: ModesResult, ax: Axes | None = None, *,
     ax.axhline(0.0, color="k", lw=0.5, alpha=0.5)
     ax.set_xlabel(r"Re($\lambda$) [1/s]")
     ax.set_ylabel(r"Im($\lambda$) [rad/s]")
-    _style(ax)
+    style_axes(ax)
     if colorbar and ax.figure is not None:
         ax.figure.colorbar(sc, ax=ax, label=_SPEED_LABEL)
     return ax
@@ -497,11 +506,11 @@ def gain_plot(result: FrequencyResponse, output: str, ax: Axes | None = None, *,
     colorbar : bool
         Add a speed colour bar.
     """
-    ax = _axes(ax)
+    ax = target_axes(ax)
     title, ylabel, factor = _GAIN.get(output, (output, "|H| [per m]", 1.0))
     j = result.outputs.index(output)
     v = result.speed * KMH
-    cmap = _speed_cmap()
+    cmap = speed_cmap()
     norm = Normalize(vmin=float(v.min()), vmax=float(max(v.max(), v.min() + 1e-9)))
     hl = np.asarray(highlight, dtype=float)
     mag = np.abs(result.gain[:, :, j]) * factor
@@ -516,7 +525,7 @@ def gain_plot(result: FrequencyResponse, output: str, ax: Axes | None = None, *,
     ax.set_xlabel("frequency [Hz]")
     ax.set_ylabel(ylabel)
     ax.set_xlim(result.frequency[0], result.frequency[-1])
-    _style(ax)
+    style_axes(ax)
     if hl.size:
         ax.legend(fontsize="small")
     if colorbar and ax.figure is not None:
@@ -550,7 +559,7 @@ def response_gain_figure(result: FrequencyResponse, highlight: Sequence[float] =
         from matplotlib.cm import ScalarMappable
 
         norm = Normalize(vmin=float(v.min()), vmax=float(v.max()))
-        fig.colorbar(ScalarMappable(norm=norm, cmap=_speed_cmap()), ax=axes.ravel().tolist(),
+        fig.colorbar(ScalarMappable(norm=norm, cmap=speed_cmap()), ax=axes.ravel().tolist(),
                      label=_SPEED_LABEL + " (darker = faster)", shrink=0.8)
     fig.suptitle(f"Frequency response per metre of road - {car}".rstrip(" -"))
     return fig
@@ -584,7 +593,7 @@ def variance_density_plot(vd: VarianceDensity, index: IndexResult, quantity: str
     """
     from aeroride_cli.model.road import road_class_gd0
 
-    ax = _axes(ax)
+    ax = target_axes(ax)
     gd0 = road_class_gd0(index.road_class)
     title, ylabel = _VAR[quantity]
     v = vd.speed * KMH
@@ -617,8 +626,8 @@ def variance_density_plot(vd: VarianceDensity, index: IndexResult, quantity: str
     ax.set_xlim(0.0, float(np.nanmax(v)))
     if log:
         fit_log_axis(ax, [y] if baseline is None else [y, yb])
-        _style(ax)
-        _legend(ax, [track, *shades], loc="best")
+        style_axes(ax)
+        draw_legend(ax, [track, *shades], loc="best")
         return ax
     # Scale to the speeds from 3/4 of the track's minimum up: below, the induced-angle
     # term L/V of the aero damping makes the aerobalance density of a crawling car
@@ -635,8 +644,8 @@ def variance_density_plot(vd: VarianceDensity, index: IndexResult, quantity: str
         mark_clip(ax, [y] if baseline is None else [y, yb], 1.08 * top)
     else:
         ax.set_ylim(bottom=0.0)
-    _style(ax)
-    _legend(ax, [track, *shades], loc="upper left")
+    style_axes(ax)
+    draw_legend(ax, [track, *shades], loc="upper left")
     return ax
 
 
@@ -673,7 +682,7 @@ def pmi_variance_density_figure(vd: VarianceDensity, index: IndexResult,
                                 baseline: VarianceDensity | None = None,
                                 log: bool = True) -> Figure:
     """Paper Fig. 11: pitch moment and aerobalance variance density vs speed."""
-    fig, axes = _stack(2, f"Variance density - {index.car}", height=3.2)
+    fig, axes = stacked_figure(2, f"Variance density - {index.car}", height=3.2)
     variance_density_plot(vd, index, "pitch_moment", axes[0], baseline=baseline, log=log)
     variance_density_plot(vd, index, "aerobalance", axes[1], baseline=baseline, log=log)
     axes[0].set_xlabel("")

@@ -162,7 +162,7 @@ def rig_variance_plot(result: RigResult, gd0: float, road_class: str,
     (with ``index``, its track's speed range marked and the indices in the legend)."""
     from aeroride_cli.report import plots
 
-    ax = plots._axes(ax)
+    ax = plots.target_axes(ax)
     order = np.argsort(result.speed)
     v = result.speed[order] * KMH
     marker = "o" if v.size < 25 else None
@@ -190,8 +190,8 @@ def rig_variance_plot(result: RigResult, gd0: float, road_class: str,
     ax.set_xlabel("speed [km/h]")
     ax.set_title(f"Pitch-moment variance density (road class {road_class})",
                  fontsize="medium")
-    plots._style(ax)
-    plots._legend(ax, shades, loc="best")
+    plots.style_axes(ax)
+    plots.draw_legend(ax, shades, loc="best")
     return ax
 
 
@@ -199,7 +199,7 @@ def rig_coupling_plot(result: RigResult, ax: Axes | None = None) -> Axes:
     """Aero stiffness entries [N/mm] vs speed, and the coupling fractions (right axis)."""
     from aeroride_cli.report import plots
 
-    ax = plots._axes(ax)
+    ax = plots.target_axes(ax)
     order = np.argsort(result.speed)
     v = result.speed[order] * KMH
     k = result.springs.stiffness[order] * 1e-3
@@ -221,7 +221,7 @@ def rig_coupling_plot(result: RigResult, ax: Axes | None = None) -> Axes:
     ax.legend(h1 + h2, l1 + l2, fontsize="small", loc="best", ncol=2)
     ax.set_title("Aero stiffness at the trim, and the share per-axle springs cannot give",
                  fontsize="medium")
-    plots._style(ax)
+    plots.style_axes(ax)
     return ax
 
 
@@ -230,7 +230,7 @@ def rig_figure(result: RigResult, gd0: float, road_class: str, car: str = "",
     """The variance densities against speed over the aero stiffness and coupling."""
     from aeroride_cli.report import plots
 
-    fig, axes = plots._stack(2, f"7-post-rig equivalent - {car}".rstrip(" -"), height=3.4)
+    fig, axes = plots.stacked_figure(2, f"7-post-rig equivalent - {car}".rstrip(" -"), height=3.4)
     rig_variance_plot(result, gd0, road_class, axes[0], index)
     rig_coupling_plot(result, axes[1])
     axes[0].set_xlabel("")
