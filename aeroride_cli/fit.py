@@ -28,6 +28,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from aeroride_cli.errors import InputError
 from aeroride_cli.model.car import CUBIC_TERMS, QUADRATIC_TERMS, Car, MeasuredFit
+from aeroride_cli.units import KMH, MM
 
 FloatArray = NDArray[np.float64]
 
@@ -109,7 +110,7 @@ def _pct_error(fitted: FloatArray, measured: FloatArray, scale: FloatArray | flo
     return FitError(float(e.max()), float(np.sqrt(np.mean(e * e))))
 
 
-def _clean(c: FloatArray) -> FloatArray:
+def _zero_tiny(c: FloatArray) -> FloatArray:
     return np.where(np.abs(c) < TINY, 0.0, c)
 
 
@@ -262,7 +263,7 @@ def fit_aero(hf: ArrayLike, hr: ArrayLike, cz: ArrayLike, cm: ArrayLike | None =
             f"of a degree-{degree} map ({hint}); spread the front and rear ride heights over "
             "a grid" + (" or use --degree 2" if degree == 3 else ""), source=source)
     coef_m, _ = lstsq(design, second)
-    coef_z, coef_m = _clean(coef_z), _clean(coef_m)
+    coef_z, coef_m = _zero_tiny(coef_z), _zero_tiny(coef_m)
     fit_z, fit_m = design @ coef_z, design @ coef_m
     if form == "cm":
         fit_cm = fit_m
@@ -394,7 +395,7 @@ def fit_bump_stop(x: ArrayLike, force: ArrayLike, *, lines: Sequence[int] | None
                          source=source)
     design = np.column_stack([xs, xs**2, xs**3, xs**4])
     coef, _ = lstsq(design, fs)
-    coef = _clean(coef)
+    coef = _zero_tiny(coef)
     a = (float(coef[0]), float(coef[1]), float(coef[2]), float(coef[3]))
     scale = float(np.max(np.abs(fs)))
     fitted = design @ coef
@@ -468,12 +469,12 @@ def measured_fit_doc(car: Car) -> dict[str, dict[str, object]]:
             entry["form"] = m.form
         if name == "aero_map":
             entry["error"] = {k: {"max_pct": mx, "rms_pct": rms} for k, mx, rms in m.error}
-            entry["range_mm"] = {k: [lo * 1e3, hi * 1e3] for k, lo, hi in m.ranges}
+            entry["range_mm"] = {k: [lo * MM, hi * MM] for k, lo, hi in m.ranges}
         else:
             _, mx, rms = m.error[0]
             entry["error"] = {"max_pct": mx, "rms_pct": rms}
             _, lo, hi = m.ranges[0]
-            entry["range_mm"] = [lo * 1e3, hi * 1e3]
+            entry["range_mm"] = [lo * MM, hi * MM]
         doc[name] = entry
     return doc
 
@@ -510,11 +511,10 @@ def map_range_warnings(car: Car, speed: ArrayLike, hf: ArrayLike, hr: ArrayLike
     rf, rr = m.range_of("front"), m.range_of("rear")
     if rf is None or rr is None:
         return []
-    to_mm = 1e3
     hits = range_excursions(np.asarray(speed, dtype=float),
-                            np.asarray(hf, dtype=float) * to_mm,
-                            np.asarray(hr, dtype=float) * to_mm,
-                            (rf[0] * to_mm, rf[1] * to_mm), (rr[0] * to_mm, rr[1] * to_mm))
+                            np.asarray(hf, dtype=float) * MM,
+                            np.asarray(hr, dtype=float) * MM,
+                            (rf[0] * MM, rf[1] * MM), (rr[0] * MM, rr[1] * MM))
     return [f"the trim leaves the {axle} ride-height range of the aero map {m.source} "
-            f"({lo:g}-{hi:g} mm) at {v * 3.6:.4g} km/h ({axle} ride height {h:.3g} mm): "
+            f"({lo:g}-{hi:g} mm) at {v * KMH:.4g} km/h ({axle} ride height {h:.3g} mm): "
             "from there on the map is extrapolated" for axle, v, h, (lo, hi) in hits]

@@ -42,6 +42,7 @@ from aeroride_cli.analysis import (
 )
 from aeroride_cli.model.aero import coefficients
 from aeroride_cli.model.car import Car, Settings, Track
+from aeroride_cli.units import KMH, MM, clean
 
 if TYPE_CHECKING:
     import pandas as pd
@@ -68,8 +69,6 @@ __all__ = [
     "variant_setups",
 ]
 
-KMH = 3.6
-MM = 1e3
 FloatArray = NDArray[np.float64]
 
 #: Circuits of the paper's Fig. 14 (bundled track names).
@@ -140,7 +139,7 @@ def _add(path: tuple[str, ...], delta: float) -> Callable[[dict[str, Any]], None
         node = d
         for k in path[:-1]:
             node = node[k]
-        node[path[-1]] = _clean(float(node[path[-1]]) + delta)
+        node[path[-1]] = clean(float(node[path[-1]]) + delta)
     return apply
 
 
@@ -150,18 +149,14 @@ def _set_rear_38(d: dict[str, Any]) -> None:
 
 def _cm_scale(factor: float) -> Callable[[dict[str, Any]], None]:
     def apply(d: dict[str, Any]) -> None:
-        d["aero"]["cm"] = {k: _clean(float(v) * factor) for k, v in d["aero"]["cm"].items()}
+        d["aero"]["cm"] = {k: clean(float(v) * factor) for k, v in d["aero"]["cm"].items()}
     return apply
 
 
 def _soft(d: dict[str, Any]) -> None:
     for axle in ("front", "rear"):
-        d[axle]["spring_rate"] = _clean(float(d[axle]["spring_rate"]) * SOFT_SPRING_FACTOR)
-        d[axle]["tyre_rate"] = _clean(float(d[axle]["tyre_rate"]) * STIFF_TYRE_FACTOR)
-
-
-def _clean(x: float) -> float:
-    return float(f"{x:.12g}")
+        d[axle]["spring_rate"] = clean(float(d[axle]["spring_rate"]) * SOFT_SPRING_FACTOR)
+        d[axle]["tyre_rate"] = clean(float(d[axle]["tyre_rate"]) * STIFF_TYRE_FACTOR)
 
 
 #: The paper's Fig. 12 variants (the first two also drive the Fig. 14 markers).

@@ -29,6 +29,7 @@ import numpy as np
 from aeroride_cli.model import aero as _aero
 from aeroride_cli.model.car import Car
 from aeroride_cli.model.modes import MODE_NAMES, Modes
+from aeroride_cli.units import MM, N_PER_MM
 
 __all__ = [
     "MAX_DAMPING_RATIO",
@@ -45,7 +46,6 @@ MAX_DAMPING_RATIO = 2.0
 MIN_TYRE_RATE = 30e3
 """Tyre rates per corner below this are unusual. [N/m] (30 N/mm)"""
 
-_MM = 1e3
 
 
 def rest_modes(car: Car) -> Modes:
@@ -69,7 +69,7 @@ def rest_modes(car: Car) -> Modes:
 
 
 def _mm(x: float) -> str:
-    return f"{x * _MM:.4g} mm"
+    return f"{x * MM:.4g} mm"
 
 
 def check_car(car: Car, modes: Modes | None = None) -> list[str]:
@@ -115,6 +115,6 @@ def check_car(car: Car, modes: Modes | None = None) -> list[str]:
     for side, axle in (("front", car.front), ("rear", car.rear)):
         rate = axle.tyre_rate / max(axle.corners, 1)
         if rate < MIN_TYRE_RATE:
-            out.append(f"{side}.tyre_rate: {rate / _MM:.4g} N/mm per corner is below "
-                       f"{MIN_TYRE_RATE / _MM:g} N/mm (a race tyre is stiffer)")
+            out.append(f"{side}.tyre_rate: {rate / N_PER_MM:.4g} N/mm per corner is below "
+                       f"{MIN_TYRE_RATE / N_PER_MM:g} N/mm (a race tyre is stiffer)")
     return out

@@ -66,6 +66,7 @@ from aeroride_cli.model.car import Car, Settings, Track
 from aeroride_cli.model.response import BAND_LIMITS
 from aeroride_cli.model.trim import TrimResult
 from aeroride_cli.pool import AUTO_PARALLEL_SPEEDS, effective_jobs
+from aeroride_cli.units import clean
 
 __all__ = [
     "ALIASES",
@@ -324,11 +325,6 @@ def set_param(setup: dict[str, Any], param: Param, value: float) -> None:
     node[param.path[-1]] = float(value)
 
 
-def _clean(x: float) -> float:
-    """Round off float noise (12 significant digits): 0.30000000000000004 -> 0.3."""
-    return float(f"{x:.12g}")
-
-
 def _num(x: float) -> str:
     return f"{x:.12g}"
 
@@ -364,7 +360,7 @@ def parse_values(text: str, param: str = "") -> list[float]:
         n = int(math.floor(span + 1e-9)) + 1
         if n > MAX_VALUES:
             raise _spec_error(f"{what}: {n} values (at most {MAX_VALUES})", key="--values")
-        return [_clean(start + i * step) for i in range(n)]
+        return [clean(start + i * step) for i in range(n)]
     out = []
     for item in raw.split(","):
         try:
@@ -399,15 +395,15 @@ def default_values(param: Param, base: float) -> list[float]:
         def ok(x: float) -> bool:
             return x >= 0 if param.kind == "gap" else x > 0
 
-        vals = [base if d == 0 else _clean(base + d) for d in LENGTH_OFFSETS]
+        vals = [base if d == 0 else clean(base + d) for d in LENGTH_OFFSETS]
         vals = [v for v in vals if ok(v)]
         while len(vals) < len(LENGTH_OFFSETS):
-            vals.append(_clean(vals[-1] + 2.0))
+            vals.append(clean(vals[-1] + 2.0))
         return vals
     if base == 0:
         raise _spec_error(f"{param.name} is 0 in the setup: there is no default range "
                           "around it, give --values", key="--values")
-    return [base if f == 1.0 else _clean(base * f) for f in RATE_FACTORS]
+    return [base if f == 1.0 else clean(base * f) for f in RATE_FACTORS]
 
 
 # ---------------------------------------------------------------------------------------
@@ -522,10 +518,10 @@ PAPER_REAR_RIDE_HEIGHT = 38.0
 
 def _around(base: float, lower: float, strict: bool) -> list[float]:
     """Baseline -2 and +2 mm, or +2 and +4 mm when -2 mm would go past ``lower``."""
-    down = _clean(base - 2.0)
+    down = clean(base - 2.0)
     if down > lower or (not strict and down == lower):
-        return [down, _clean(base + 2.0)]
-    return [_clean(base + 2.0), _clean(base + 4.0)]
+        return [down, clean(base + 2.0)]
+    return [clean(base + 2.0), clean(base + 4.0)]
 
 
 def preset_variants(name: str, setup: Mapping[str, Any]
@@ -576,7 +572,7 @@ def preset_variants(name: str, setup: Mapping[str, Any]
                           ("rear_spring", SOFT_SPRING_FACTOR),
                           ("front_tyre", STIFF_TYRE_FACTOR), ("rear_tyre", STIFF_TYRE_FACTOR)):
         p = resolve_param(alias, setup)
-        soft.append((p, _clean(param_value(setup, p) * factor)))
+        soft.append((p, clean(param_value(setup, p) * factor)))
     variants.append(VariantSpec("soft_suspension_stiff_tyre", _pairs(soft), tuple(soft),
                                 "soft_suspension_stiff_tyre"))
     return VariantSpec("baseline", None, (), "baseline"), variants

@@ -25,6 +25,7 @@ from typing import TYPE_CHECKING, Annotated, Any, TypeVar
 import typer
 
 from aeroride_cli.errors import AeroRideError, InputError
+from aeroride_cli.units import KMH
 
 if TYPE_CHECKING:
     import pandas as pd
@@ -41,7 +42,6 @@ __all__ = [
     "report_written", "settings", "status_warnings", "warn", "write_outputs",
 ]
 
-KMH = 3.6
 ROAD_CLASSES = "ABCDEFGH"
 #: Most speeds allowed on the analysis grid (at the given step), against runaway memory.
 MAX_GRID_SPEEDS = 20_000

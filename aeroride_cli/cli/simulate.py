@@ -14,10 +14,10 @@ from typing import Annotated
 import typer
 
 from aeroride_cli.errors import ComputationError, InputError
+from aeroride_cli.units import KMH
 
 __all__ = ["MAX_DURATION", "register"]
 
-KMH = 3.6
 #: Longest recorded duration accepted. [s]
 MAX_DURATION = 3600.0
 

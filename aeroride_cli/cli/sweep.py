@@ -20,6 +20,7 @@ import typer
 
 from aeroride_cli.errors import AeroRideError, ComputationError, GateError, InputError
 from aeroride_cli.report.roadholding import TIME_WEIGHTED_COLUMNS, record_keys
+from aeroride_cli.units import KMH
 
 if TYPE_CHECKING:
     import pandas as pd
@@ -30,7 +31,6 @@ if TYPE_CHECKING:
 
 __all__ = ["BATCH_COLUMNS", "SWEEP_COLUMNS", "register", "sweep_records"]
 
-KMH = 3.6
 
 #: Columns of ``aeroride sweep`` (docs/cli.md), then extra columns.
 SWEEP_COLUMNS: tuple[str, ...] = (

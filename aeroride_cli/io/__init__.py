@@ -42,6 +42,7 @@ from aeroride_cli.io.schema import (
 )
 from aeroride_cli.io.yamlsafe import read_yaml
 from aeroride_cli.model.car import AeroMap, Axle, Car, Poly2, Track
+from aeroride_cli.units import KMH, MM, N_PER_MM, clean
 
 __all__ = [
     "DEFAULT_SETUP",
@@ -65,8 +66,6 @@ DEFAULT_SETUP = "f3-baseline"
 CORNERS = 2
 """Corners per axle of a car described by a setup file."""
 
-_MM = 1e3  # mm per m
-_KMH = 3.6  # km/h per m/s
 _BUMP_SCALE = (1e3, 1e6, 1e9, 1e12)  # N/mm^k -> N/m^k
 _NAME = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_.-]*$")
 _SUFFIXES = (".yaml", ".yml")
@@ -206,14 +205,14 @@ def _axle(m: AxleModel) -> Axle:
     gap = 0.0
     coefficients = (0.0, 0.0, 0.0, 0.0)
     if m.bump_stop is not None:
-        gap = m.bump_stop.gap / _MM
+        gap = m.bump_stop.gap / MM
         padded = m.bump_stop.padded()
         coefficients = (padded[0] * _BUMP_SCALE[0], padded[1] * _BUMP_SCALE[1],
                         padded[2] * _BUMP_SCALE[2], padded[3] * _BUMP_SCALE[3])
     return Axle(
         unsprung_mass=CORNERS * m.unsprung_mass,
-        tyre_rate=CORNERS * m.tyre_rate * _MM,
-        spring_rate=m.spring_rate * _MM,
+        tyre_rate=CORNERS * m.tyre_rate * N_PER_MM,
+        spring_rate=m.spring_rate * N_PER_MM,
         motion_ratio=m.motion_ratio,
         damping=CORNERS * m.damping,
         bump_gap=gap,
@@ -271,10 +270,10 @@ def car_from_dict(data: dict[str, Any], source: str) -> Car:
     return Car(
         sprung_mass=m.sprung_mass,
         pitch_inertia=m.pitch_inertia,
-        wheelbase=m.wheelbase / _MM,
-        cg_to_front_axle=m.cg_to_front_axle / _MM,
-        ride_height_front=m.static_ride_height.front / _MM,
-        ride_height_rear=m.static_ride_height.rear / _MM,
+        wheelbase=m.wheelbase / MM,
+        cg_to_front_axle=m.cg_to_front_axle / MM,
+        ride_height_front=m.static_ride_height.front / MM,
+        ride_height_rear=m.static_ride_height.rear / MM,
         front=front,
         rear=rear,
         aero=aero,
@@ -302,13 +301,8 @@ def load_setup(path: str | Path) -> Car:
     return car_from_dict(read_yaml(path), str(path))
 
 
-def _clean(value: float) -> float:
-    """Round off conversion noise (12 significant digits): 0.020000000000000004 -> 0.02."""
-    return float(f"{value:.12g}")
-
-
 def _poly_dict(poly: Poly2) -> dict[str, float]:
-    return {k: _clean(v) for k, v in poly.to_mm().items()}
+    return {k: clean(v) for k, v in poly.to_mm().items()}
 
 
 def _axle_dict(axle: Axle, where: str) -> dict[str, Any]:
@@ -317,14 +311,14 @@ def _axle_dict(axle: Axle, where: str) -> dict[str, Any]:
             f"{where}: a setup file describes a {CORNERS}-corner axle, got corners={axle.corners}"
         )
     return {
-        "unsprung_mass": _clean(axle.unsprung_mass / CORNERS),
-        "tyre_rate": _clean(axle.tyre_rate / CORNERS / _MM),
-        "spring_rate": _clean(axle.spring_rate / _MM),
-        "motion_ratio": _clean(axle.motion_ratio),
-        "damping": _clean(axle.damping / CORNERS),
+        "unsprung_mass": clean(axle.unsprung_mass / CORNERS),
+        "tyre_rate": clean(axle.tyre_rate / CORNERS / N_PER_MM),
+        "spring_rate": clean(axle.spring_rate / N_PER_MM),
+        "motion_ratio": clean(axle.motion_ratio),
+        "damping": clean(axle.damping / CORNERS),
         "bump_stop": {
-            "gap": _clean(axle.bump_gap * _MM),
-            "coefficients": [_clean(a / s) for a, s in zip(axle.bump_coefficients, _BUMP_SCALE,
+            "gap": clean(axle.bump_gap * MM),
+            "coefficients": [clean(a / s) for a, s in zip(axle.bump_coefficients, _BUMP_SCALE,
                                                            strict=True)],
         },
     }
@@ -352,8 +346,8 @@ def setup_to_dict(car: Car) -> dict[str, Any]:
         If an axle does not have 2 corners (a setup file cannot express it).
     """
     aero: dict[str, Any] = {
-        "reference_area": _clean(car.aero.reference_area),
-        "air_density": _clean(car.aero.air_density),
+        "reference_area": clean(car.aero.reference_area),
+        "air_density": clean(car.aero.air_density),
         "ride_height_reference": car.aero.ride_height_reference,
         "cz": _poly_dict(car.aero.cz),
     }
@@ -363,13 +357,13 @@ def setup_to_dict(car: Car) -> dict[str, Any]:
         aero["ab"] = _poly_dict(car.aero.ab)
     return {
         "name": car.name,
-        "sprung_mass": _clean(car.sprung_mass),
-        "pitch_inertia": _clean(car.pitch_inertia),
-        "wheelbase": _clean(car.wheelbase * _MM),
-        "cg_to_front_axle": _clean(car.cg_to_front_axle * _MM),
+        "sprung_mass": clean(car.sprung_mass),
+        "pitch_inertia": clean(car.pitch_inertia),
+        "wheelbase": clean(car.wheelbase * MM),
+        "cg_to_front_axle": clean(car.cg_to_front_axle * MM),
         "static_ride_height": {
-            "front": _clean(car.ride_height_front * _MM),
-            "rear": _clean(car.ride_height_rear * _MM),
+            "front": clean(car.ride_height_front * MM),
+            "rear": clean(car.ride_height_rear * MM),
         },
         "front": _axle_dict(car.front, "front"),
         "rear": _axle_dict(car.rear, "rear"),
@@ -412,12 +406,12 @@ def track_from_dict(data: dict[str, Any], source: str) -> Track:
         trace = read_speed_trace(data["speed_trace"], source)
         data = {k: v for k, v in data.items() if k != "speed_trace"}
         if "speed_range" not in data:
-            data["speed_range"] = [min(trace.speed) * _KMH, max(trace.speed) * _KMH]
+            data["speed_range"] = [min(trace.speed) * KMH, max(trace.speed) * KMH]
     m: TrackModel = _validate(TrackModel, data, source)
     return Track(
         name=m.name if m.name is not None else _stem(source),
-        speed_min=m.speed_range[0] / _KMH,
-        speed_max=m.speed_range[1] / _KMH,
+        speed_min=m.speed_range[0] / KMH,
+        speed_max=m.speed_range[1] / KMH,
         road_class=m.road_class,
         downforce=m.downforce or "",
         bump_level=m.bump_level or "",

@@ -23,6 +23,7 @@ from aeroride_cli.fit import (
 from aeroride_cli.io.schema import describe
 from aeroride_cli.io.tables import read_table
 from aeroride_cli.model.car import MeasuredFit
+from aeroride_cli.units import MM
 
 __all__ = ["Resolved", "aero_measured_fit", "bump_measured_fit", "read_aero_fit",
            "read_bump_stop_fit", "resolve_measured"]
@@ -73,7 +74,6 @@ def read_bump_stop_fit(path: str | Path) -> BumpStopFit:
 #: Keys of ``aero`` allowed beside ``map``.
 AERO_MAP_KEYS: tuple[str, ...] = ("reference_area", "air_density", "ride_height_reference",
                                   "map", "degree", "form")
-_MM = 1e3
 
 
 def _table_path(value: object, source: str, key: str) -> Path:
@@ -97,8 +97,8 @@ def aero_measured_fit(fit: AeroFit) -> MeasuredFit:
     return MeasuredFit(
         source=fit.source, points=fit.points, degree=fit.degree, form=fit.form,
         error=tuple((k, e.max_pct, e.rms_pct) for k, e in fit.error.items()),
-        ranges=(("front", fit.range_front[0] / _MM, fit.range_front[1] / _MM),
-                ("rear", fit.range_rear[0] / _MM, fit.range_rear[1] / _MM)))
+        ranges=(("front", fit.range_front[0] / MM, fit.range_front[1] / MM),
+                ("rear", fit.range_rear[0] / MM, fit.range_rear[1] / MM)))
 
 
 def bump_measured_fit(fit: BumpStopFit) -> MeasuredFit:
@@ -106,7 +106,7 @@ def bump_measured_fit(fit: BumpStopFit) -> MeasuredFit:
     return MeasuredFit(
         source=fit.source, points=fit.points,
         error=(("force", fit.error.max_pct, fit.error.rms_pct),),
-        ranges=(("compression", fit.range_mm[0] / _MM, fit.range_mm[1] / _MM),))
+        ranges=(("compression", fit.range_mm[0] / MM, fit.range_mm[1] / MM),))
 
 
 @dataclass(frozen=True)

@@ -11,6 +11,8 @@ from typing import Literal
 
 import numpy as np
 
+from aeroride_cli.units import KMH
+
 RideHeightReference = Literal["road", "inertial"]
 
 
@@ -309,8 +311,8 @@ class Settings:
         ``refine`` parts); 1 is converged to < 0.1 %, 2 is used to prove it.
     """
 
-    speed_step: float = 2.5 / 3.6
-    max_speed: float = 235.0 / 3.6
+    speed_step: float = 2.5 / KMH
+    max_speed: float = 235.0 / KMH
     band: tuple[float, float] = (0.1, 60.0)
     road_class: str | None = None
     refine: int = 1

@@ -25,6 +25,7 @@ from numpy.typing import ArrayLike, NDArray
 from aeroride_cli.errors import ComputationError
 from aeroride_cli.model.linearise import LinearModel
 from aeroride_cli.model.road import N0
+from aeroride_cli.units import KMH
 
 FloatArray = NDArray[np.float64]
 ComplexArray = NDArray[np.complex128]
@@ -238,7 +239,7 @@ def integration_segments(form: ModalForm, band: tuple[float, float], refine: int
     else:
         if f.min() < f2:
             i = int(np.argmax(f < f2))
-            stuck = ", ".join(f"{x * 3.6:.6g}" for x in v[live[f < f2]][:10])
+            stuck = ", ".join(f"{x * KMH:.6g}" for x in v[live[f < f2]][:10])
             raise ComputationError(
                 f"the frequency segments of the variance integral did not reach {f2:g} Hz "
                 f"in {_MAX_MARCH_STEPS} steps at {stuck} km/h (roots "

@@ -50,6 +50,7 @@ from aeroride_cli.model.linearise import OUTPUTS, LinearModel, linearize
 from aeroride_cli.model.road import N0
 from aeroride_cli.model.suspension import wheel_rate
 from aeroride_cli.model.trim import TrimResult, find_operating_point
+from aeroride_cli.units import KMH
 
 FloatArray = NDArray[np.float64]
 ComplexArray = NDArray[np.complex128]
@@ -642,9 +643,9 @@ def simulate(car: Car, speed: float, gd0: float, duration: float = 60.0, seed: i
         raise ValueError(f"duration must be positive, got {duration}")
     trim = find_operating_point(car, np.array([float(speed)]))
     if not bool(trim.converged[0]) or not np.isfinite(trim.ride_height_front[0]):
-        raise RuntimeError(f"the trim at {speed * 3.6:g} km/h does not converge")
+        raise RuntimeError(f"the trim at {speed * KMH:g} km/h does not converge")
     if bool(trim.floor_contact[0]):
-        raise RuntimeError(f"the trim at {speed * 3.6:g} km/h is floor contact")
+        raise RuntimeError(f"the trim at {speed * KMH:g} km/h is floor contact")
     model = linearize(car, trim)
     h_max = integration_step(model, band) if step is None else float(step)
     t_settle = settling_time(model) if settle is None else float(settle)

@@ -24,6 +24,7 @@ from matplotlib.axes import Axes  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
 
 from aeroride_cli.report import plots  # noqa: E402
+from aeroride_cli.units import KMH  # noqa: E402
 
 if TYPE_CHECKING:
     from pathlib import Path
@@ -46,7 +47,6 @@ __all__ = [
     "write_paper",
 ]
 
-KMH = 3.6
 #: Speeds of the Fig. 10 gain family (the paper draws 0-235 km/h; V = 0 has no aero). [km/h]
 FIG10_SPEEDS_KMH: tuple[float, ...] = tuple(float(v) for v in range(10, 236, 15))
 #: Frequencies drawn in Figs. 6 and 10 (log-spaced over the band; enough for a smooth

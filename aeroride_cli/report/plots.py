@@ -43,6 +43,7 @@ from matplotlib.figure import Figure  # noqa: E402
 from matplotlib.patches import Patch  # noqa: E402
 
 from aeroride_cli.model.modes import MODE_NAMES  # noqa: E402
+from aeroride_cli.units import KMH, MM  # noqa: E402
 
 if TYPE_CHECKING:
     from aeroride_cli.analysis import FrequencyResponse, IndexResult, ModesResult, VarianceDensity
@@ -75,8 +76,6 @@ __all__ = [
     "variance_density_plot",
 ]
 
-KMH = 3.6
-MM = 1e3
 DEG = 180.0 / np.pi
 
 #: Speeds of the response family drawn when one speed is asked for (paper Fig. 6).

@@ -22,12 +22,11 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from aeroride_cli.model.metrics import HIGHER_IS_BETTER, METRICS
+from aeroride_cli.units import KMH, MM
 
 if TYPE_CHECKING:
     from aeroride_cli.analysis import IndexResult, VarianceDensity
 
-KMH = 3.6
-MM = 1000.0
 
 #: Metrics reported in millimetres at the edge.
 MM_METRICS = frozenset({"ride_height_rms_front", "ride_height_rms_rear",

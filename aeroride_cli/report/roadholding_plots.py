@@ -23,12 +23,13 @@ matplotlib.use("Agg")
 import numpy as np  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
 
+from aeroride_cli.units import KMH  # noqa: E402
+
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
 
     from aeroride_cli.analysis import IndexResult, VarianceDensity
 
-KMH = 3.6
 
 
 def _key_label(key: str) -> str:

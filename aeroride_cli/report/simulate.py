@@ -15,6 +15,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from aeroride_cli.model.simulate import SimulationResult
+from aeroride_cli.units import KMH, MM, clean
 
 if TYPE_CHECKING:
     import pandas as pd
@@ -25,7 +26,6 @@ __all__ = ["OUTPUT_EDGE", "SIMULATE_COLUMNS", "SIMULATE_FILES", "cumulative_vari
            "simulate_dict", "simulate_table", "time_history_figure", "time_history_table",
            "variance_figure"]
 
-MM = 1e3
 DEG = 180.0 / math.pi
 
 #: Output -> (unit at the edge, factor from SI, time-history column).
@@ -91,7 +91,7 @@ def simulate_dict(result: SimulationResult, car: str, *, setup: str, road_class:
     return {
         "car": car,
         "setup": setup,
-        "speed_kmh": float(f"{result.speed * 3.6:.12g}"),
+        "speed_kmh": clean(result.speed * KMH),
         "duration_s": result.duration,
         "settle_s": result.settle,
         "step_s": result.step,
@@ -189,7 +189,7 @@ def time_history_figure(result: SimulationResult, car: str = "") -> Figure:
     axes[1].axhline(0.0, color="k", lw=0.8)
     axes[0].legend(loc="upper right", fontsize="small")
     axes[-1].set_xlabel("time [s]")
-    fig.suptitle(f"{car}: {result.speed * 3.6:g} km/h, one road realisation "
+    fig.suptitle(f"{car}: {result.speed * KMH:g} km/h, one road realisation "
                  f"(method {result.method}, step {result.step * 1e3:.3g} ms)")
     return fig
 
@@ -228,5 +228,5 @@ def variance_figure(result: SimulationResult, car: str = "") -> Figure:
         cumulative_variance_plot(result, name, ax)
     axes[0].legend(loc="upper left", fontsize="small")
     axes[-1].set_xlabel("frequency [Hz]")
-    fig.suptitle(f"{car}: cumulative variance, {result.speed * 3.6:g} km/h")
+    fig.suptitle(f"{car}: cumulative variance, {result.speed * KMH:g} km/h")
     return fig

@@ -33,6 +33,7 @@ from matplotlib.colors import Colormap  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
 
 from aeroride_cli.report.plots import fit_log_axis, mark_clip  # noqa: E402
+from aeroride_cli.units import KMH  # noqa: E402
 
 if TYPE_CHECKING:
     from aeroride_cli.analysis import VarianceDensity
@@ -48,7 +49,6 @@ __all__ = [
     "variant_label",
 ]
 
-KMH = 3.6
 BASELINE_STYLE = {"color": "k", "lw": 1.6, "ls": "--"}
 TRACK_COLOURS = ("#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#8c564b", "#e377c2")
 #: Most bars drawn in the PMI chart; further rows are left out (and said so).

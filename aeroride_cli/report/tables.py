@@ -29,6 +29,7 @@ from aeroride_cli.analysis import (
     UNSTABLE,
 )
 from aeroride_cli.model.modes import MODE_NAMES, unstable_ranges
+from aeroride_cli.units import KMH, MM
 
 if TYPE_CHECKING:
     import pandas as pd
@@ -64,8 +65,6 @@ __all__ = [
     "excluded_records",
 ]
 
-KMH = 3.6       # km/h per m/s
-MM = 1e3        # mm per m
 DEG = 180.0 / math.pi
 CSV_FLOAT_FORMAT = "%.10g"
 

@@ -18,12 +18,13 @@ import numpy as np  # noqa: E402
 from matplotlib.axes import Axes  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
 
+from aeroride_cli.units import KMH  # noqa: E402
+
 if TYPE_CHECKING:
     from aeroride_cli.analysis import IndexResult, TimeWeighted
 
 __all__ = ["time_at_speed_figure", "time_at_speed_plot"]
 
-KMH = 3.6
 
 
 def time_at_speed_plot(result: IndexResult, weights: TimeWeighted, output: str = "pitch_moment",
