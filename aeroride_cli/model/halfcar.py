@@ -17,9 +17,6 @@ from aeroride_cli.model.suspension import wheel_force
 
 FloatArray = NDArray[np.float64]
 
-STATE_NAMES = ("z_s", "theta", "z_uf", "z_ur", "v_s", "omega", "v_uf", "v_ur")
-
-
 def ride_heights(car: Car, x: FloatArray, z_rf: float, z_rr: float,
                  speed: float) -> tuple[float, float, float]:
     """Front, rear and effective rear ride heights of a state. [m]

@@ -40,12 +40,6 @@ OUTPUTS: tuple[str, ...] = (
     "body_rear",          # z_s - b theta [m]
 )
 
-OUTPUT_UNITS: dict[str, str] = {
-    "pitch_moment": "N m", "aerobalance": "-", "cz": "-", "ride_height_front": "m",
-    "ride_height_rear": "m", "tyre_load_front": "N", "tyre_load_rear": "N", "heave": "m",
-    "pitch": "rad", "body_front": "m", "body_rear": "m",
-}
-
 
 @dataclass(frozen=True)
 class LinearModel:

@@ -1,4 +1,4 @@
-"""ISO 8608 road roughness and the wheelbase delay (docs/model.md).
+"""ISO 8608 road roughness: class levels, spatial and temporal PSD, band variance (docs/model.md).
 
 References
 ----------
@@ -12,7 +12,6 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 FloatArray = NDArray[np.float64]
-ComplexArray = NDArray[np.complex128]
 
 #: Reference spatial frequency of ISO 8608. [cycles/m]
 N0 = 0.1
@@ -76,13 +75,3 @@ def band_variance(f1: float, f2: float, speed: float, gd0: float) -> float:
     ``integral G_d(n0) n0^2 V / f^2 df = G_d(n0) n0^2 V (1/f1 - 1/f2)``.
     """
     return gd0 * N0**2 * speed * (1.0 / f1 - 1.0 / f2)
-
-
-def wheelbase_delay(wheelbase: float, speed: ArrayLike) -> FloatArray:
-    """Delay of the rear wheel's road input behind the front's, ``tau = L / V``. [s]"""
-    return wheelbase / np.asarray(speed, dtype=float)
-
-
-def delay_factor(omega: ArrayLike, tau: ArrayLike) -> ComplexArray:
-    """Exact wheelbase delay ``exp(-j omega tau)`` (no Pade approximation)."""
-    return np.exp(-1j * np.asarray(omega, float) * np.asarray(tau, float))
