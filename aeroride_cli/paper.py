@@ -42,6 +42,17 @@ from aeroride_cli.analysis import (
 )
 from aeroride_cli.model.aero import coefficients
 from aeroride_cli.model.car import Car, Settings, Track
+from aeroride_cli.sweep import (
+    CM_SCALE,
+    PAPER_CM_FACTORS,
+    PAPER_OFFSET,
+    PAPER_REAR_RIDE_HEIGHT,
+    SOFT_STIFF,
+    apply_changes,
+    param_value,
+    resolve_param,
+    soft_stiff_changes,
+)
 from aeroride_cli.units import KMH, MM, clean
 
 if TYPE_CHECKING:
@@ -105,7 +116,7 @@ def paper_tracks() -> tuple[Track, ...]:
 
 @dataclass(frozen=True)
 class VariantSpec:
-    """One of the paper's Fig. 12 setup variants.
+    """One of the paper's Fig. 12 setup variants: one entry of ``sweep --preset paper``.
 
     Attributes
     ----------
@@ -115,63 +126,45 @@ class VariantSpec:
         Legend text.
     group : str
         Fig. 12 panel (and Fig. 13 column for ride heights and gaps).
-    apply : callable
-        Changes a setup mapping (file units) in place.
+    param : str
+        The sweep parameter (alias) it changes, or
+        :data:`aeroride_cli.sweep.SOFT_STIFF` (springs and tyres together).
+    value : callable
+        The parameter's value (file units) from its baseline value; unused for
+        :data:`~aeroride_cli.sweep.SOFT_STIFF`.
     """
 
     key: str
     label: str
     group: str
-    apply: Callable[[dict[str, Any]], None]
+    param: str
+    value: Callable[[float], float]
 
 
-#: Offset of the ride-height and gap variants. [mm] (the sweep preset's +2 mm)
-VARIANT_OFFSET_MM = 2.0
-#: Static rear ride height of the paper's "over 37 mm" variant. [mm]
-PAPER_REAR_RIDE_HEIGHT_MM = 38.0
-#: Spring factor and tyre factor of "soft suspension, stiffer tyre" (as the sweep preset).
-SOFT_SPRING_FACTOR = 0.8
-STIFF_TYRE_FACTOR = 1.2
+def _plus_offset(base: float) -> float:
+    return clean(base + PAPER_OFFSET)
 
 
-def _add(path: tuple[str, ...], delta: float) -> Callable[[dict[str, Any]], None]:
-    def apply(d: dict[str, Any]) -> None:
-        node = d
-        for k in path[:-1]:
-            node = node[k]
-        node[path[-1]] = clean(float(node[path[-1]]) + delta)
-    return apply
+def _factor(k: float) -> Callable[[float], float]:
+    return lambda _: k
 
 
-def _set_rear_38(d: dict[str, Any]) -> None:
-    d["static_ride_height"]["rear"] = PAPER_REAR_RIDE_HEIGHT_MM
-
-
-def _cm_scale(factor: float) -> Callable[[dict[str, Any]], None]:
-    def apply(d: dict[str, Any]) -> None:
-        d["aero"]["cm"] = {k: clean(float(v) * factor) for k, v in d["aero"]["cm"].items()}
-    return apply
-
-
-def _soft(d: dict[str, Any]) -> None:
-    for axle in ("front", "rear"):
-        d[axle]["spring_rate"] = clean(float(d[axle]["spring_rate"]) * SOFT_SPRING_FACTOR)
-        d[axle]["tyre_rate"] = clean(float(d[axle]["tyre_rate"]) * STIFF_TYRE_FACTOR)
-
-
-#: The paper's Fig. 12 variants (the first two also drive the Fig. 14 markers).
+#: The paper's Fig. 12 variants (the first two also drive the Fig. 14 markers): the
+#: ``--preset paper`` entries the paper draws (:func:`aeroride_cli.sweep.preset_variants`).
 VARIANTS: tuple[VariantSpec, ...] = (
     VariantSpec("front-ride-height-plus", "front ride height +2 mm", "ride height",
-                _add(("static_ride_height", "front"), VARIANT_OFFSET_MM)),
-    VariantSpec("rear-ride-height-38", "rear ride height 38 mm", "ride height", _set_rear_38),
-    VariantSpec("front-gap-plus", "front gap +2 mm", "bump-stop gap",
-                _add(("front", "bump_stop", "gap"), VARIANT_OFFSET_MM)),
-    VariantSpec("rear-gap-plus", "rear gap +2 mm", "bump-stop gap",
-                _add(("rear", "bump_stop", "gap"), VARIANT_OFFSET_MM)),
-    VariantSpec("cm-minus-2pct", "$C_m$ -2 %", "centre of pressure", _cm_scale(0.98)),
-    VariantSpec("cm-plus-2pct", "$C_m$ +2 %", "centre of pressure", _cm_scale(1.02)),
+                "front_ride_height", _plus_offset),
+    VariantSpec("rear-ride-height-38", "rear ride height 38 mm", "ride height",
+                "rear_ride_height", lambda _: PAPER_REAR_RIDE_HEIGHT),
+    VariantSpec("front-gap-plus", "front gap +2 mm", "bump-stop gap", "front_gap",
+                _plus_offset),
+    VariantSpec("rear-gap-plus", "rear gap +2 mm", "bump-stop gap", "rear_gap", _plus_offset),
+    VariantSpec("cm-minus-2pct", "$C_m$ -2 %", "centre of pressure", CM_SCALE,
+                _factor(PAPER_CM_FACTORS[0])),
+    VariantSpec("cm-plus-2pct", "$C_m$ +2 %", "centre of pressure", CM_SCALE,
+                _factor(PAPER_CM_FACTORS[1])),
     VariantSpec("soft-suspension-stiff-tyre", "springs x0.8, tyres x1.2",
-                "soft suspension, stiffer tyre", _soft),
+                "soft suspension, stiffer tyre", SOFT_STIFF, _factor(1.0)),
 )
 _VARIANT_BY_KEY = {v.key: v for v in VARIANTS}
 
@@ -192,8 +185,16 @@ def variant_setup(setup: Mapping[str, Any], key: str) -> dict[str, Any]:
         A changed deep copy, named ``"<name> [<label>]"``.
     """
     spec = _VARIANT_BY_KEY[key]
-    data = copy.deepcopy(dict(setup))
-    spec.apply(data)
+    if spec.param == SOFT_STIFF:
+        changes = soft_stiff_changes(setup)
+    else:
+        p = resolve_param(spec.param, setup)
+        changes = ((p, spec.value(param_value(setup, p))),)
+    data = apply_changes(setup, changes)
+    if spec.param == CM_SCALE:  # the scaled coefficients without float noise
+        aero = data["aero"]
+        name = "cm" if aero.get("cm") is not None else "ab"
+        aero[name] = {k: clean(float(v)) for k, v in aero[name].items()}
     data["name"] = f"{setup.get('name', 'car')} [{spec.label.replace('$', '')}]"
     return data
 

@@ -72,7 +72,13 @@ __all__ = [
     "ALIASES",
     "AUTO_PARALLEL_SPEEDS",
     "CHECKPOINT_DIR",
+    "PAPER_CM_FACTORS",
+    "PAPER_OFFSET",
+    "PAPER_REAR_RIDE_HEIGHT",
     "PRESETS",
+    "SOFT_SPRING_FACTOR",
+    "SOFT_STIFF",
+    "STIFF_TYRE_FACTOR",
     "Case",
     "CaseResult",
     "Manifest",
@@ -84,6 +90,7 @@ __all__ = [
     "Variant",
     "VariantSpec",
     "aliases_hint",
+    "apply_changes",
     "build_variant",
     "compute_densities",
     "default_values",
@@ -100,6 +107,7 @@ __all__ = [
     "resolve_param",
     "run_cases",
     "set_param",
+    "soft_stiff_changes",
     "speed_chunks",
     "sweep_case",
     "variance_density_parallel",
@@ -507,21 +515,52 @@ def grid_variants(setup: Mapping[str, Any],
 #: Presets of ``--preset``.
 PRESETS = ("paper",)
 
+# The paper's Fig. 12 changes, shared by ``--preset paper`` and ``aeroride paper``
+# (:data:`aeroride_cli.paper.VARIANTS` picks its seven from these).
+
+#: Offset of the ride-height and bump-stop gap variants. [mm]
+PAPER_OFFSET = 2.0
+#: The rear ride height the paper singles out (above 37 mm the diffuser does not
+#: stall). [mm]
+PAPER_REAR_RIDE_HEIGHT = 38.0
+#: ``cm_scale`` values of the paper's centre-of-pressure variants (C_m -2 % and +2 %).
+PAPER_CM_FACTORS = (0.98, 1.02)
 #: Spring-rate factor and tyre-rate factor of the paper's "soft suspension, stiffer
 #: tyre" variant.
 SOFT_SPRING_FACTOR = 0.8
 STIFF_TYRE_FACTOR = 1.2
-#: The rear ride height the paper singles out (above 37 mm the diffuser does not
-#: stall). [mm]
-PAPER_REAR_RIDE_HEIGHT = 38.0
+#: Name (``param``) of that variant.
+SOFT_STIFF = "soft_suspension_stiff_tyre"
 
 
 def _around(base: float, lower: float, strict: bool) -> list[float]:
     """Baseline -2 and +2 mm, or +2 and +4 mm when -2 mm would go past ``lower``."""
-    down = clean(base - 2.0)
+    down = clean(base - PAPER_OFFSET)
     if down > lower or (not strict and down == lower):
-        return [down, clean(base + 2.0)]
-    return [clean(base + 2.0), clean(base + 4.0)]
+        return [down, clean(base + PAPER_OFFSET)]
+    return [clean(base + PAPER_OFFSET), clean(base + 2 * PAPER_OFFSET)]
+
+
+def soft_stiff_changes(setup: Mapping[str, Any]) -> tuple[tuple[Param, float], ...]:
+    """The changes of the paper's "soft suspension, stiffer tyre" variant: both spring
+    rates times :data:`SOFT_SPRING_FACTOR`, both tyre rates times
+    :data:`STIFF_TYRE_FACTOR` (file units)."""
+    out = []
+    for alias, factor in (("front_spring", SOFT_SPRING_FACTOR),
+                          ("rear_spring", SOFT_SPRING_FACTOR),
+                          ("front_tyre", STIFF_TYRE_FACTOR), ("rear_tyre", STIFF_TYRE_FACTOR)):
+        p = resolve_param(alias, setup)
+        out.append((p, clean(param_value(setup, p) * factor)))
+    return tuple(out)
+
+
+def apply_changes(setup: Mapping[str, Any], changes: Sequence[tuple[Param, float]]
+                  ) -> dict[str, Any]:
+    """A deep copy of a setup mapping with the changes applied in order (file units)."""
+    data = copy.deepcopy(dict(setup))
+    for p, v in changes:
+        set_param(data, p, v)
+    return data
 
 
 def preset_variants(name: str, setup: Mapping[str, Any]
@@ -566,15 +605,9 @@ def preset_variants(name: str, setup: Mapping[str, Any]
                 + one("rear_ride_height", rear)
                 + one("front_gap", _around(gf, 0.0, strict=False))
                 + one("rear_gap", _around(gr, 0.0, strict=False))
-                + one(CM_SCALE, [0.98, 1.02]))
-    soft: list[tuple[Param, float]] = []
-    for alias, factor in (("front_spring", SOFT_SPRING_FACTOR),
-                          ("rear_spring", SOFT_SPRING_FACTOR),
-                          ("front_tyre", STIFF_TYRE_FACTOR), ("rear_tyre", STIFF_TYRE_FACTOR)):
-        p = resolve_param(alias, setup)
-        soft.append((p, clean(param_value(setup, p) * factor)))
-    variants.append(VariantSpec("soft_suspension_stiff_tyre", _pairs(soft), tuple(soft),
-                                "soft_suspension_stiff_tyre"))
+                + one(CM_SCALE, PAPER_CM_FACTORS))
+    soft = soft_stiff_changes(setup)
+    variants.append(VariantSpec(SOFT_STIFF, _pairs(soft), soft, SOFT_STIFF))
     return VariantSpec("baseline", None, (), "baseline"), variants
 
 
@@ -589,9 +622,7 @@ def build_variant(setup: Mapping[str, Any], spec: VariantSpec, source: str) -> V
     """
     from aeroride_cli.io import car_from_dict
 
-    data = copy.deepcopy(dict(setup))
-    for p, v in spec.changes:
-        set_param(data, p, v)
+    data = apply_changes(setup, spec.changes)
     if not spec.changes:
         return Variant(spec, car_from_dict(data, source))
     try:

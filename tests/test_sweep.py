@@ -139,6 +139,45 @@ def test_cm_scale_with_an_aerobalance_map_scales_cm(base: Any) -> None:
         assert cm_var == pytest.approx(0.98 * cm_ref, rel=1e-12)
 
 
+def test_paper_variants_of_an_aerobalance_map_scale_cm(base: Any) -> None:
+    """The paper's C_m -/+2 % variants of a car whose map is given as ``ab``
+    (``C_m = (AB - 1) C_z``): C_m is 0.98 and 1.02 times the baseline's at every ride
+    height, C_z unchanged (the closed form of the map, not our scaling code)."""
+    from aeroride_cli import paper
+    from aeroride_cli.io import car_from_dict
+
+    data, src, _ = base
+    data = json.loads(json.dumps(data))
+    del data["aero"]["cm"]
+    data["aero"]["ab"] = {"c0": 0.43, "hf": -0.002, "hr": 0.001, "hf2": 0.0, "hr2": 1e-5,
+                          "hfhr": 0.0}
+    ref = car_from_dict(data, src)
+    for key, k in (("cm-minus-2pct", 0.98), ("cm-plus-2pct", 1.02)):
+        var = car_from_dict(paper.variant_setup(data, key), src)
+        assert var.aero.cz == ref.aero.cz
+        for hf, hr in [(0.02, 0.036), (0.01, 0.02), (0.03, 0.05)]:
+            cz = _poly(ref.aero.cz, hf, hr)
+            cm_ref = (_poly(ref.aero.ab, hf, hr) - 1) * cz  # type: ignore[arg-type]
+            cm_var = (_poly(var.aero.ab, hf, hr) - 1) * cz  # type: ignore[arg-type]
+            assert cm_var == pytest.approx(k * cm_ref, rel=1e-10)
+
+
+def test_paper_variants_are_entries_of_the_paper_preset(base: Any) -> None:
+    """Every Fig. 12 variant of ``aeroride paper`` is one ``sweep --preset paper`` entry:
+    the same parameter set to the same value (one definition of the variants)."""
+    from aeroride_cli import paper
+
+    data, _, _ = base
+    _, preset = sweep.preset_variants("paper", data)
+    entries = {(v.param, v.value) for v in preset}
+    for v in paper.VARIANTS:
+        if v.param == sweep.SOFT_STIFF:
+            assert any(p == sweep.SOFT_STIFF for p, _ in entries)
+            continue
+        p = sweep.resolve_param(v.param, data)
+        assert (v.param, v.value(sweep.param_value(data, p))) in entries, v.key
+
+
 def test_parse_values_lists_and_ranges() -> None:
     assert sweep.parse_values("1,2.5, 4") == [1.0, 2.5, 4.0]
     assert sweep.parse_values("0:10:2.5") == [0.0, 2.5, 5.0, 7.5, 10.0]
