@@ -66,12 +66,19 @@ from aeroride_cli.model.car import Car, Settings, Track
 from aeroride_cli.model.response import BAND_LIMITS
 from aeroride_cli.model.trim import TrimResult
 from aeroride_cli.pool import AUTO_PARALLEL_SPEEDS, effective_jobs
+from aeroride_cli.units import clean
 
 __all__ = [
     "ALIASES",
     "AUTO_PARALLEL_SPEEDS",
     "CHECKPOINT_DIR",
+    "PAPER_CM_FACTORS",
+    "PAPER_OFFSET",
+    "PAPER_REAR_RIDE_HEIGHT",
     "PRESETS",
+    "SOFT_SPRING_FACTOR",
+    "SOFT_STIFF",
+    "STIFF_TYRE_FACTOR",
     "Case",
     "CaseResult",
     "Manifest",
@@ -83,6 +90,7 @@ __all__ = [
     "Variant",
     "VariantSpec",
     "aliases_hint",
+    "apply_changes",
     "build_variant",
     "compute_densities",
     "default_values",
@@ -99,6 +107,7 @@ __all__ = [
     "resolve_param",
     "run_cases",
     "set_param",
+    "soft_stiff_changes",
     "speed_chunks",
     "sweep_case",
     "variance_density_parallel",
@@ -324,11 +333,6 @@ def set_param(setup: dict[str, Any], param: Param, value: float) -> None:
     node[param.path[-1]] = float(value)
 
 
-def _clean(x: float) -> float:
-    """Round off float noise (12 significant digits): 0.30000000000000004 -> 0.3."""
-    return float(f"{x:.12g}")
-
-
 def _num(x: float) -> str:
     return f"{x:.12g}"
 
@@ -364,7 +368,7 @@ def parse_values(text: str, param: str = "") -> list[float]:
         n = int(math.floor(span + 1e-9)) + 1
         if n > MAX_VALUES:
             raise _spec_error(f"{what}: {n} values (at most {MAX_VALUES})", key="--values")
-        return [_clean(start + i * step) for i in range(n)]
+        return [clean(start + i * step) for i in range(n)]
     out = []
     for item in raw.split(","):
         try:
@@ -399,15 +403,15 @@ def default_values(param: Param, base: float) -> list[float]:
         def ok(x: float) -> bool:
             return x >= 0 if param.kind == "gap" else x > 0
 
-        vals = [base if d == 0 else _clean(base + d) for d in LENGTH_OFFSETS]
+        vals = [base if d == 0 else clean(base + d) for d in LENGTH_OFFSETS]
         vals = [v for v in vals if ok(v)]
         while len(vals) < len(LENGTH_OFFSETS):
-            vals.append(_clean(vals[-1] + 2.0))
+            vals.append(clean(vals[-1] + 2.0))
         return vals
     if base == 0:
         raise _spec_error(f"{param.name} is 0 in the setup: there is no default range "
                           "around it, give --values", key="--values")
-    return [base if f == 1.0 else _clean(base * f) for f in RATE_FACTORS]
+    return [base if f == 1.0 else clean(base * f) for f in RATE_FACTORS]
 
 
 # ---------------------------------------------------------------------------------------
@@ -511,21 +515,52 @@ def grid_variants(setup: Mapping[str, Any],
 #: Presets of ``--preset``.
 PRESETS = ("paper",)
 
+# The paper's Fig. 12 changes, shared by ``--preset paper`` and ``aeroride paper``
+# (:data:`aeroride_cli.paper.VARIANTS` picks its seven from these).
+
+#: Offset of the ride-height and bump-stop gap variants. [mm]
+PAPER_OFFSET = 2.0
+#: The rear ride height the paper singles out (above 37 mm the diffuser does not
+#: stall). [mm]
+PAPER_REAR_RIDE_HEIGHT = 38.0
+#: ``cm_scale`` values of the paper's centre-of-pressure variants (C_m -2 % and +2 %).
+PAPER_CM_FACTORS = (0.98, 1.02)
 #: Spring-rate factor and tyre-rate factor of the paper's "soft suspension, stiffer
 #: tyre" variant.
 SOFT_SPRING_FACTOR = 0.8
 STIFF_TYRE_FACTOR = 1.2
-#: The rear ride height the paper singles out (above 37 mm the diffuser does not
-#: stall). [mm]
-PAPER_REAR_RIDE_HEIGHT = 38.0
+#: Name (``param``) of that variant.
+SOFT_STIFF = "soft_suspension_stiff_tyre"
 
 
 def _around(base: float, lower: float, strict: bool) -> list[float]:
     """Baseline -2 and +2 mm, or +2 and +4 mm when -2 mm would go past ``lower``."""
-    down = _clean(base - 2.0)
+    down = clean(base - PAPER_OFFSET)
     if down > lower or (not strict and down == lower):
-        return [down, _clean(base + 2.0)]
-    return [_clean(base + 2.0), _clean(base + 4.0)]
+        return [down, clean(base + PAPER_OFFSET)]
+    return [clean(base + PAPER_OFFSET), clean(base + 2 * PAPER_OFFSET)]
+
+
+def soft_stiff_changes(setup: Mapping[str, Any]) -> tuple[tuple[Param, float], ...]:
+    """The changes of the paper's "soft suspension, stiffer tyre" variant: both spring
+    rates times :data:`SOFT_SPRING_FACTOR`, both tyre rates times
+    :data:`STIFF_TYRE_FACTOR` (file units)."""
+    out = []
+    for alias, factor in (("front_spring", SOFT_SPRING_FACTOR),
+                          ("rear_spring", SOFT_SPRING_FACTOR),
+                          ("front_tyre", STIFF_TYRE_FACTOR), ("rear_tyre", STIFF_TYRE_FACTOR)):
+        p = resolve_param(alias, setup)
+        out.append((p, clean(param_value(setup, p) * factor)))
+    return tuple(out)
+
+
+def apply_changes(setup: Mapping[str, Any], changes: Sequence[tuple[Param, float]]
+                  ) -> dict[str, Any]:
+    """A deep copy of a setup mapping with the changes applied in order (file units)."""
+    data = copy.deepcopy(dict(setup))
+    for p, v in changes:
+        set_param(data, p, v)
+    return data
 
 
 def preset_variants(name: str, setup: Mapping[str, Any]
@@ -570,15 +605,9 @@ def preset_variants(name: str, setup: Mapping[str, Any]
                 + one("rear_ride_height", rear)
                 + one("front_gap", _around(gf, 0.0, strict=False))
                 + one("rear_gap", _around(gr, 0.0, strict=False))
-                + one(CM_SCALE, [0.98, 1.02]))
-    soft: list[tuple[Param, float]] = []
-    for alias, factor in (("front_spring", SOFT_SPRING_FACTOR),
-                          ("rear_spring", SOFT_SPRING_FACTOR),
-                          ("front_tyre", STIFF_TYRE_FACTOR), ("rear_tyre", STIFF_TYRE_FACTOR)):
-        p = resolve_param(alias, setup)
-        soft.append((p, _clean(param_value(setup, p) * factor)))
-    variants.append(VariantSpec("soft_suspension_stiff_tyre", _pairs(soft), tuple(soft),
-                                "soft_suspension_stiff_tyre"))
+                + one(CM_SCALE, PAPER_CM_FACTORS))
+    soft = soft_stiff_changes(setup)
+    variants.append(VariantSpec(SOFT_STIFF, _pairs(soft), soft, SOFT_STIFF))
     return VariantSpec("baseline", None, (), "baseline"), variants
 
 
@@ -593,9 +622,7 @@ def build_variant(setup: Mapping[str, Any], spec: VariantSpec, source: str) -> V
     """
     from aeroride_cli.io import car_from_dict
 
-    data = copy.deepcopy(dict(setup))
-    for p, v in spec.changes:
-        set_param(data, p, v)
+    data = apply_changes(setup, spec.changes)
     if not spec.changes:
         return Variant(spec, car_from_dict(data, source))
     try:
