@@ -293,33 +293,36 @@ class MarkerSpec:
         return f"+/- {self.tolerance:g} {self.unit}".rstrip()
 
 
-_CONFLICT_FREQ = ("the sprung-mode frequencies at 230 km/h need ride rates that tyres soft "
-                  "enough for the published tyre deflections at a plausible C_z S do not "
-                  "give (docs/paper-reproduction.md, conflict 1)")
-_CONFLICT_REAR_70 = ("6.3 Hz at 70 km/h, off the rear bump stop, needs a rear ride rate above "
-                     "the tyre rate; F3 springs on tyres under 200 N/mm give about 4 Hz "
-                     "(docs/paper-reproduction.md, conflict 1)")
-_CONFLICT_NAMES = ("with the rear spring at its 80 N/mm floor for the 100 km/h rear ride "
-                   "height, the rear is the softer end at low speed, so the front-end "
-                   "bounce is the upper sprung mode there (conflict 1)")
-_CONFLICT_ONSET = ("with F3 front dampers (2.0 kN s/m per corner, at least 1.5) the "
-                   "front-end bounce stays stable to 219 km/h; the earlier fit crossed at "
-                   "193 km/h only with 0.7 kN s/m (conflict 6)")
-_CONFLICT_TYRE = ("18 mm of rear tyre deflection needs a rear tyre soft enough to lose the "
-                  "rear-end bounce frequency, or more downforce than an F3 car has "
+_CONFLICT_FREQ = ("reachable within the bounds (a search forcing it gets 7.29 Hz), but the "
+                  "stiffer rear then travels less than the paper's Fig. 4 and four trim "
+                  "and mode markers go (docs/paper-reproduction.md, conflict 1)")
+_CONFLICT_REAR_70 = ("reachable within the bounds (a search forcing it gets 6.19 Hz), but only "
+                     "by giving up the rear tyre deflection at 100 km/h and four more trim "
+                     "and mode markers (docs/paper-reproduction.md, conflict 1)")
+_CONFLICT_NAMES = ("the front is the stiffer end at low speed, so the two sprung modes swap "
+                   "names near 72.5 and 122.5 km/h; a front softer than the rear at low "
+                   "speed loses front trim markers (conflict 1)")
+_CONFLICT_ONSET = ("a front-end bounce that turns unstable inside circuits 1 and 2 (56-224 "
+                   "km/h) makes every Fig. 14 ratio grid-dependent; the fit keeps it stable "
+                   "to 235 km/h instead (conflict 6)")
+_CONFLICT_TYRE = ("18 mm of rear tyre deflection with a stall near 20 mm needs more "
+                  "downforce than an F3 car has; a search forcing it loses the stall "
                   "(conflict 1)")
+_CONFLICT_RIDE_100 = ("24 mm at 100 km/h and the stall near 150 km/h at about 20 mm need the "
+                      "rear to drop only 4 mm between 100 and 150 km/h while its tyre alone "
+                      "takes more (conflict 4)")
 _CONFLICT_38 = ("a 2 mm higher static rear ride height cannot keep above the stall height a "
                 "rear axle that moves about 30 mm by 230 km/h (conflict 2)")
-_CONFLICT_PMI = ("both indices are dominated by the front-end bounce crossing zero damping "
-                 "inside both circuits; the 38 mm car is higher at every speed below its "
-                 "later stall (conflict 3)")
+_CONFLICT_PMI = ("the 38 mm car is louder than the baseline below its later stall, and "
+                 "circuit 1 weights those speeds (conflict 3)")
 
 #: Every marker of the reproduction table, in table order.
 MARKERS: tuple[MarkerSpec, ...] = (
     MarkerSpec("front_gap", "front bump-stop gap", "0 mm", 0.0, 0.0, "mm", "value", "Fig. 4"),
     MarkerSpec("rear_gap", "rear bump-stop gap", "6 mm", 6.0, 0.0, "mm", "value", "Fig. 4"),
     MarkerSpec("rear_ride_height_100", "rear ride height at 100 km/h",
-               "24 mm (12 mm below 36 mm static)", 24.0, 2.0, "mm", "value", "Fig. 4"),
+               "24 mm (12 mm below 36 mm static)", 24.0, 2.0, "mm", "value", "Fig. 4",
+               _CONFLICT_RIDE_100),
     MarkerSpec("rear_tyre_deflection_100", "rear tyre deflection at 100 km/h", "3.5 mm", 3.5,
                0.7, "mm", "value", "Fig. 4"),
     MarkerSpec("front_axle_displacement_230", "front axle displacement at 230 km/h", "22 mm",

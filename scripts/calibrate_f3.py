@@ -2,7 +2,7 @@
 """Reproducible fit of the reference Formula 3 car to the paper's published behaviour.
 
 The paper's car data (Marchesin et al., Vehicle System Dynamics 2017) is confidential;
-what it publishes are observations of that car (``docs/model-spec.md`` section 8). This
+what it publishes are observations of that car (docs/paper-reproduction.md). This
 script finds a physically plausible Formula 3 setup that reproduces as many of them as
 possible and writes it as ``setups/f3-baseline.yaml`` (with the Fig. 12 variants in
 ``setups/paper/``).
@@ -28,30 +28,43 @@ Method
    165 km/h), and, on the car and on all seven Fig. 12 variants, every mode at rest
    damped by at most 1.9 (under the 2 of :data:`aeroride_cli.sanity.MAX_DAMPING_RATIO`,
    so ``aeroride`` prints no sanity warning for any bundled car).
-3. Optionally (``--explore N``) a seeded (1+1) evolution strategy on the same cost first
-   (:func:`explore`): the residuals jump where the sprung modes swap names or a mode
-   crosses zero damping, and there least squares stops after a few steps. Then
-   ``scipy.optimize.least_squares`` (trust region, bounds) from the start (or the
-   explored point), then basin hopping: restarts from the best point perturbed with a
-   seeded generator, keeping the best.
-4. Stage 2: the Fig. 14 sign markers and the Fig. 11/12 drops need the variance
-   density of three cars and jump with the grid (the front-end bounce crosses zero
-   damping inside circuit 2), so they are not fitted by gradient: the best stage-1
-   points, short polished perturbations of them, the explored point and the start are
-   scored by the number of markers passed (ties: lowest cost) and the best is kept.
+3. The three-car markers (the four Fig. 14 signs and the two variance-density drops of
+   Figs. 11 and 12) are discrete, so they enter as hinges (:func:`index_residuals`):
+   ``side * (ratio - 1)`` must clear a margin of 0.03, the baseline's largest fall
+   reach 15 %, the 38 mm car's stay under 5 %. A Fig. 14 ratio is grid-dependent when
+   a damping ratio crosses zero inside the circuit's speed range (or the index moves by
+   more than 1 % at half the step); the lowest damping ratio of the car and of its two
+   Fig. 14 variants over 56-224 km/h (circuits 1 and 2) is kept above 0.005 by a hinge,
+   and each flagged ratio costs a fixed amount.
+4. Search (``--search G``): a seeded (1+lambda) evolution strategy
+   (:func:`parallel_search`) whose lambda candidates per generation are evaluated in
+   parallel with joblib (``--jobs``; the result does not depend on it). A candidate
+   replaces the parent when it is at least as plausible (:func:`infeasibility`: the
+   plausibility penalties within :data:`PENALTY_LIMIT`, no sanity warning, every trim
+   valid) and passes at least as many markers, a Fig. 14 sign counted only when its
+   ratio is not grid-dependent; ties go to fewer grid-dependent ratios, then to the
+   lower cost (:func:`marker_score`). ``--select cost`` keeps only plausibility and
+   cost, and ``--force KEY=W`` multiplies one marker's residual: with both, the search
+   shows what reaching that marker costs the others (docs/paper-reproduction.md).
+5. Optionally (``--explore N``, cheap cost only) the older (1+1) evolution strategy and
+   (``--nfev N``) ``scipy.optimize.least_squares`` with basin-hopping restarts
+   (``--restarts``) on the cheap residuals. Stage 2 scores every point found, the
+   start included, by :func:`marker_score` and keeps the best.
 
 Usage::
 
-    python scripts/calibrate_f3.py            # fit and print the markers
-    python scripts/calibrate_f3.py --write    # ... and write the setups
-    python scripts/calibrate_f3.py --check    # only evaluate the bundled setup
+    python scripts/calibrate_f3.py                       # score the start, print markers
+    python scripts/calibrate_f3.py --search 400 --jobs 2 # search and print the markers
+    python scripts/calibrate_f3.py --write               # ... and write the setups
+    python scripts/calibrate_f3.py --check               # only evaluate the bundled setup
+    python scripts/calibrate_f3.py --search 100 --select cost --no-stage2 \
+        --force rear_end_bounce_min=10                   # what a marker costs the others
 
-The fit is deterministic for a given NumPy/SciPy (seeded). With the defaults
-(``--explore 0 --restarts 0 --candidates 1 --tries 0``: one polishing least-squares
-run, under a minute) it reproduces the bundled setup from the start values below.
-Those come from the F3-bounded runs of issue 6 (docs/paper-reproduction.md, "How the
-fit was run"): the previous car's values clipped into the new spring/damper bounds,
-then ``--explore 6000``, whose explored point passes the most markers.
+The fit is deterministic for a given NumPy/SciPy (seeded). With the defaults (no
+search, no least squares) it reproduces the bundled setup from the start values below,
+in seconds. Those come from the runs listed in docs/paper-reproduction.md ("How the fit
+was run"); ``--start independent`` starts from an independent fit's per-corner values
+clipped into the bounds (:data:`INDEPENDENT`).
 """
 
 from __future__ import annotations
@@ -106,39 +119,61 @@ class Param:
 # rear dampers, a car no race engineer would run.) The bump stops may still be
 # progressive (a1..a4 >= 0).
 PARAMS: tuple[Param, ...] = (
-    Param("total_mass", 550.073, 550.0, 565.0, "kg", "total mass with driver and fuel"),
-    Param("pitch_inertia", 494.359, 380.0, 750.0, "kg m^2", "pitch inertia about the CG"),
-    Param("cg_to_front_axle", 1540.0, 1540.0, 1680.0, "mm", "a (40-45 % front weight)"),
-    Param("ride_height_front", 27.6115, 20.0, 40.0, "mm", "static front ride height"),
-    Param("front.unsprung_mass", 10.3741, 10.0, 17.0, "kg", "front unsprung mass"),
-    Param("front.tyre_rate", 103.418, 100.0, 200.0, "N/mm", "front tyre vertical rate"),
-    Param("front.spring_rate", 97.0177, 80.0, 250.0, "N/mm", "front spring"),
-    Param("front.damping", 2048.36, 1500.0, 6000.0, "N s/m", "front damping at the wheel"),
-    Param("front.a1", 82.6894, 0.0, 300.0, "N/mm", "front bump stop a1"),
-    Param("front.a2", 0.170188, 0.0, 80.0, "N/mm^2", "front bump stop a2"),
-    Param("front.a3", 0.00143603, 0.0, 20.0, "N/mm^3", "front bump stop a3"),
-    Param("front.a4", 0.387847, 0.0, 4.0, "N/mm^4", "front bump stop a4"),
-    Param("rear.unsprung_mass", 11.4861, 11.0, 19.0, "kg", "rear unsprung mass"),
-    Param("rear.tyre_rate", 185.406, 100.0, 200.0, "N/mm", "rear tyre vertical rate"),
-    Param("rear.spring_rate", 80.1419, 80.0, 250.0, "N/mm", "rear spring"),
-    Param("rear.damping", 4361.51, 1500.0, 6000.0, "N s/m", "rear damping at the wheel"),
-    Param("rear.a1", 4.45455, 0.0, 300.0, "N/mm", "rear bump stop a1"),
-    Param("rear.a2", 8e-09, 0.0, 80.0, "N/mm^2", "rear bump stop a2"),
-    Param("rear.a3", 2e-09, 0.0, 20.0, "N/mm^3", "rear bump stop a3"),
-    Param("rear.a4", 0.137463, 0.0, 4.0, "N/mm^4", "rear bump stop a4"),
-    Param("F.c0", 1.38222, 0.5, 3.0, "-", "front-axle load coefficient at h = 0"),
-    Param("F.hf", -0.0027507, -0.06, 0.0, "1/mm", "front load vs front ride height"),
-    Param("F.hr", 0.00366372, -0.03, 0.03, "1/mm", "front load vs rear ride height (rake)"),
-    Param("F.hf2", -0.000135922, -0.002, 0.002, "1/mm^2", "front load curvature"),
-    Param("R.peak", 2.31037, 1.0, 3.0, "-", "rear-axle load coefficient at its peak"),
-    Param("R.h_peak", 16.0482, 12.0, 24.0, "mm", "rear ride height of the rear-load peak"),
-    Param("R.hr2", -0.000842409, -0.004, -0.0001, "1/mm^2", "rear load curvature (diffuser)"),
-    Param("R.hf", 0.00879669, -0.03, 0.03, "1/mm", "rear load vs front ride height"),
+    Param("total_mass", 550.367, 550.0, 565.0, "kg", "total mass with driver and fuel"),
+    Param("pitch_inertia", 478.384, 380.0, 750.0, "kg m^2", "pitch inertia about the CG"),
+    Param("cg_to_front_axle", 1541.7, 1540.0, 1680.0, "mm", "a (40-45 % front weight)"),
+    Param("ride_height_front", 27.3749, 20.0, 40.0, "mm", "static front ride height"),
+    Param("front.unsprung_mass", 10.1801, 10.0, 17.0, "kg", "front unsprung mass"),
+    Param("front.tyre_rate", 107.333, 100.0, 200.0, "N/mm", "front tyre vertical rate"),
+    Param("front.spring_rate", 84.2928, 80.0, 250.0, "N/mm", "front spring"),
+    Param("front.damping", 2011.06, 1500.0, 6000.0, "N s/m", "front damping at the wheel"),
+    Param("front.a1", 62.4933, 0.0, 300.0, "N/mm", "front bump stop a1"),
+    Param("front.a2", 6.63758, 0.0, 80.0, "N/mm^2", "front bump stop a2"),
+    Param("front.a3", 0.18153, 0.0, 20.0, "N/mm^3", "front bump stop a3"),
+    Param("front.a4", 0.467828, 0.0, 4.0, "N/mm^4", "front bump stop a4"),
+    Param("rear.unsprung_mass", 11.6318, 11.0, 19.0, "kg", "rear unsprung mass"),
+    Param("rear.tyre_rate", 191.094, 100.0, 200.0, "N/mm", "rear tyre vertical rate"),
+    Param("rear.spring_rate", 88.1733, 80.0, 250.0, "N/mm", "rear spring"),
+    Param("rear.damping", 4517.72, 1500.0, 6000.0, "N s/m", "rear damping at the wheel"),
+    Param("rear.a1", 4.40817, 0.0, 300.0, "N/mm", "rear bump stop a1"),
+    Param("rear.a2", 0.0746376, 0.0, 80.0, "N/mm^2", "rear bump stop a2"),
+    Param("rear.a3", 0.0979226, 0.0, 20.0, "N/mm^3", "rear bump stop a3"),
+    Param("rear.a4", 0.144482, 0.0, 4.0, "N/mm^4", "rear bump stop a4"),
+    Param("F.c0", 1.33189, 0.5, 3.0, "-", "front-axle load coefficient at h = 0"),
+    Param("F.hf", -0.000759734, -0.06, 0.0, "1/mm", "front load vs front ride height"),
+    Param("F.hr", 0.00321015, -0.03, 0.03, "1/mm", "front load vs rear ride height (rake)"),
+    Param("F.hf2", -0.00012409, -0.002, 0.002, "1/mm^2", "front load curvature"),
+    Param("R.peak", 2.21246, 1.0, 3.0, "-", "rear-axle load coefficient at its peak"),
+    Param("R.h_peak", 15.9114, 12.0, 24.0, "mm", "rear ride height of the rear-load peak"),
+    Param("R.hr2", -0.000559293, -0.004, -0.0001, "1/mm^2", "rear load curvature (diffuser)"),
+    Param("R.hf", 0.0101756, -0.03, 0.03, "1/mm", "rear load vs front ride height"),
 )
 NAMES = tuple(p.name for p in PARAMS)
 X0 = np.array([p.start for p in PARAMS])
 LO = np.array([p.lower for p in PARAMS])
 HI = np.array([p.upper for p in PARAMS])
+
+#: The per-corner values of an independent fit (a sprung mass of 479 kg with 14 / 17 kg
+#: unsprung, 786 kg m^2, a = 1587 mm, front ride height 15.1 mm, tyres 85 / 233 N/mm,
+#: springs 117 / 63 N/mm, dampers 3.3 / 5.1 kN s/m, bump stops front a1 0.9, a2 12.1,
+#: rear a1 18.0, a2 67.9), with the script's aero map; ``--start independent`` clips them
+#: into the bounds (total mass 541 -> 550 kg, inertia 786 -> 750, front ride height
+#: 15.1 -> 20 mm, front tyre 85 -> 100 N/mm, rear spring 63 -> 80 N/mm).
+INDEPENDENT = {"total_mass": 479.0 + 2 * (14.0 + 17.0), "pitch_inertia": 786.0,
+               "cg_to_front_axle": 1587.0, "ride_height_front": 15.1,
+               "front.unsprung_mass": 14.0, "rear.unsprung_mass": 17.0,
+               "front.tyre_rate": 85.0, "rear.tyre_rate": 233.0,
+               "front.spring_rate": 117.0, "rear.spring_rate": 63.0,
+               "front.damping": 3300.0, "rear.damping": 5100.0,
+               "front.a1": 0.9, "front.a2": 12.1, "front.a3": 0.0, "front.a4": 0.0,
+               "rear.a1": 18.0, "rear.a2": 67.9, "rear.a3": 0.0, "rear.a4": 0.0}
+
+
+def independent_start() -> np.ndarray:
+    """:data:`INDEPENDENT` over the start values, clipped into the bounds."""
+    d = dict(zip(NAMES, X0, strict=True)) | INDEPENDENT
+    return np.clip(np.array([d[n] for n in NAMES]), LO, HI)
+
 
 #: Paper values that are fixed, not fitted.
 FIXED = {"wheelbase": 2800.0, "ride_height_rear": 36.0, "front_gap": 0.0, "rear_gap": 6.0,
@@ -330,6 +365,157 @@ def cheap_residuals(x: np.ndarray) -> np.ndarray:
 N_RESIDUALS = len(NUMERIC) + 4 + 9 + 6 + 1 + len(paper.VARIANTS) + 2
 
 
+#: Fig. 14 sign markers: a ratio must clear 1 by this margin to cost nothing (the
+#: markers are discrete; the hinge gives the search a slope towards them).
+SIGN_MARGIN = 0.03
+#: Variance-density drop markers (threshold paper.DROP_THRESHOLD = 10 %): the baseline's
+#: largest fall should reach at least this, the 38 mm car's stay at most this.
+DROP_PRESENT = 0.15
+DROP_ABSENT = 0.05
+#: Every mode of the car and of its two Fig. 14 variants damped by at least this over
+#: the speeds of circuits 1 and 2 (56-224 km/h): a damping ratio crossing zero in range
+#: makes the Fig. 14 ratios grid-dependent.
+GRID_MIN_DAMPING = 0.005
+FIG14_KEYS = ("front-ride-height-plus", "rear-ride-height-38")
+
+
+def _discrete(h: float) -> float:
+    """Weight of a hinge on a discrete marker: 3 per unit up to 2 units, then slope 0.5
+    (so a marker out of reach for every candidate does not swamp the others)."""
+    return 3.0 * h if h <= 2.0 else 6.0 + 0.5 * (h - 2.0)
+
+
+def index_residuals(x: np.ndarray, run: Any = None) -> np.ndarray:
+    """Residuals of the three-car markers: the four Fig. 14 signs (hinge on
+    ``side * (ratio - 1)`` with :data:`SIGN_MARGIN`), the two variance-density drops,
+    and the grid dependence of the Fig. 14 ratios (the lowest damping ratio of each
+    car over the circuit 1 and 2 speeds, and one per ratio flagged grid-dependent)."""
+    if run is None:
+        try:
+            run = paper.run_paper(setup_from(x), "fit", keys=FIG14_KEYS)
+        except Exception:  # noqa: BLE001 - any failure is a bad point
+            return np.full(N_INDEX_RESIDUALS, 30.0)
+    r: list[float] = []
+    flags: list[float] = []
+    for variant, k, side in paper._SIGN_MARKERS.values():
+        res = run.normalised(variant)[k]
+        ratio = res.pmi_normalised
+        if ratio is None or not math.isfinite(ratio):
+            r.append(10.0)
+        else:
+            r.append(_discrete(max(0.0, SIGN_MARGIN - side * (ratio - 1.0)) / 0.05))
+        flags.append(1.0 if res.grid_dependent else 0.0)
+    drop, _ = paper.variance_drop(run.densities["baseline"])
+    r.append(_discrete(max(0.0, DROP_PRESENT - drop) / 0.05))
+    drop38, _ = paper.variance_drop(run.densities["rear-ride-height-38"])
+    r.append(_discrete(max(0.0, drop38 - DROP_ABSENT) / 0.05))
+    lo = min(t.speed_min for t in run.tracks)
+    hi = max(t.speed_max for t in run.tracks)
+    for key in ("baseline", *FIG14_KEYS):
+        vd = run.densities[key]
+        sel = (vd.speed >= lo - 1e-9) & (vd.speed <= hi + 1e-9)
+        z = float(np.nanmin(vd.damping_ratio[sel])) if np.any(sel) else float("nan")
+        r.append(_discrete(_hinge(z, GRID_MIN_DAMPING, np.inf, GRID_MIN_DAMPING)))
+    r += [2.0 * f for f in flags]
+    out = np.asarray(r, dtype=float)
+    out[~np.isfinite(out)] = 30.0
+    return out
+
+
+#: 4 signs, 2 drops, 3 lowest damping ratios, 4 grid-dependence flags.
+N_INDEX_RESIDUALS = 4 + 2 + 3 + 4
+
+
+def residual_index(key: str) -> int:
+    """Position of a marker's residual in :func:`full_residuals`."""
+    numeric = [m.key for m in NUMERIC]
+    if key in numeric:
+        return numeric.index(key)
+    three_car = [*paper._SIGN_MARKERS, "baseline_variance_drop", "rear_38_variance_drop"]
+    if key in three_car:
+        return N_RESIDUALS + three_car.index(key)
+    raise KeyError(f"no residual for marker {key!r}")
+
+
+def full_residuals(x: np.ndarray, force: dict[str, float] | None = None,
+                   run: Any = None) -> np.ndarray:
+    """:func:`cheap_residuals` and :func:`index_residuals`: every marker, the three-car
+    ones included, and the plausibility penalties; ``force`` multiplies the residuals
+    of the named markers (``--force``: is the marker reachable with the others?)."""
+    r = np.concatenate([cheap_residuals(x), index_residuals(x, run)])
+    for key, w in (force or {}).items():
+        r[residual_index(key)] *= w
+    return r
+
+
+def full_cost(x: np.ndarray, force: dict[str, float] | None = None) -> float:
+    """Half the sum of squares of :func:`full_residuals`."""
+    return 0.5 * float(np.sum(full_residuals(x, force) ** 2))
+
+
+def _keys(us: list[np.ndarray], force: dict[str, float] | None, select: str
+          ) -> list[tuple[float, ...]]:
+    """Selection keys of a batch of unit-box points (one joblib task), from
+    :func:`marker_score`: ``(infeasibility, -passed, grid-dependent ratios, cost)``, or
+    with ``select == "cost"`` ``(infeasibility, cost)``."""
+    warnings.filterwarnings("ignore", category=RuntimeWarning)
+    out: list[tuple[float, ...]] = []
+    for u in us:
+        bad, n, gd, c = marker_score(_x(u), force)
+        out.append((round(bad, 6), -float(n), float(gd), c) if select == "markers"
+                   else (round(bad, 6), c))
+    return out
+
+
+def parallel_search(x0: np.ndarray, generations: int, offspring: int = 8,
+                    seed: int = 20171214, n_jobs: int = 1, sigma0: float = 0.05,
+                    force: dict[str, float] | None = None, select: str = "markers",
+                    log: Any = None) -> tuple[np.ndarray, tuple[float, ...]]:
+    """A seeded (1+lambda) evolution strategy on :func:`full_cost` whose offspring are
+    evaluated in parallel (``joblib.Parallel(n_jobs)``, the engine of ``aeroride
+    sweep``). All random numbers are drawn in this process, so the result is the same
+    for any ``n_jobs``. An offspring replaces the parent when its key is not worse:
+    with ``select="markers"`` (the default) more markers pass, or as many with fewer
+    grid-dependent Fig. 14 ratios, or as many of both at no higher cost
+    (:func:`marker_score`); with ``select="cost"`` only the cost counts; both keep the
+    car plausible first (:func:`infeasibility`). Step size:
+    x1.5 after a generation that improves, x1.5^-0.25
+    otherwise (the 1/5th success rule), in the unit box of the bounds; back to ``sigma0``
+    when it falls below 0.002 (the parent is kept: a restart around the best point)."""
+    from joblib import Parallel, delayed
+
+    rng = np.random.default_rng(seed)
+    u = _u(x0)
+    f = _keys([u], force, select)[0]
+    sigma = sigma0
+    t = time.time()
+    split = max(1, n_jobs)
+    with Parallel(n_jobs=n_jobs) as par:
+        for g in range(generations):
+            kids = [np.clip(u + rng.normal(0.0, sigma, u.size), 0.0, 1.0)
+                    for _ in range(offspring)]
+            batches = [kids[i::split] for i in range(split)]
+            parts = par(delayed(_keys)(b, force, select) for b in batches)
+            costs: list[tuple[float, ...]] = [()] * offspring
+            for i, part in enumerate(parts):
+                costs[i::split] = part
+            j = min(range(offspring), key=lambda i: costs[i])
+            if costs[j] <= f:
+                u, f = kids[j], costs[j]
+                sigma *= 1.5
+            else:
+                sigma *= 1.5 ** -0.25
+            if sigma < 2e-3:      # collapsed onto a jump of the cost: widen again
+                sigma = sigma0
+            sigma = min(sigma, 0.2)
+            if log is not None and (g + 1) % 25 == 0:
+                log(f"search, generation {g + 1}: key {tuple(round(k, 3) for k in f)}, "
+                    f"step {sigma:.3f} ({time.time() - t:.0f} s)")
+    if log is not None:
+        log("searched point: " + " ".join(f"{_round(float(v))}" for v in _x(u)))
+    return _x(u), f
+
+
 def _u(x: np.ndarray) -> np.ndarray:
     return (x - LO) / (HI - LO)
 
@@ -338,17 +524,46 @@ def _x(u: np.ndarray) -> np.ndarray:
     return LO + (HI - LO) * np.clip(u, 0.0, 1.0)
 
 
-def marker_score(x: np.ndarray) -> tuple[int, float]:
-    """Number of markers passed (all of them, the three-car ones included) and the
-    cheap cost: the selection criterion of stage 2."""
+#: Plausibility residuals of :func:`cheap_residuals` (everything after the markers and
+#: the four sprung-frequency terms) a searched car may reach: the bundled car sits just
+#: past some limits (its worst, the dAB/dh_r sign, at 3.05); C_z S and aerobalance at
+#: rest at most 2 (3.6 m^2, 37 %); every mode at rest damped by at most 1.95 (the sanity
+#: warning is at 2), the ride height at least 1.5 mm to 245 km/h, every trim valid.
+PENALTY_LIMIT = 3.1
+PENALTY_LIMIT_AT_REST = 2.0
+
+
+def infeasibility(r: np.ndarray) -> float:
+    """How far the plausibility residuals of :func:`cheap_residuals` ``r`` are past
+    :data:`PENALTY_LIMIT` (0: a car the search may keep)."""
+    p = r[len(NUMERIC) + 4:]
+    lim = np.full(p.size, PENALTY_LIMIT)
+    lim[[0, 2]] = PENALTY_LIMIT_AT_REST            # C_z S and aerobalance at rest
+    n_rest = 1 + len(paper.VARIANTS)
+    lim[-2 - n_rest:-2] = 5.0                      # rest damping at most 1.95 (sanity: 2)
+    lim[-2] = 1.0                                  # floor: ride height at least 1.5 mm
+    lim[-1] = 0.0                                  # every trim valid
+    return float(np.sum(np.maximum(0.0, p - lim) ** 2))
+
+
+def marker_score(x: np.ndarray, force: dict[str, float] | None = None
+                 ) -> tuple[float, int, int, float]:
+    """The selection criterion of the search and of stage 2: the infeasibility
+    (:func:`infeasibility`, 0 for a plausible car), the number of markers
+    passed, a Fig. 14 sign counted only when its ratio is not grid-dependent (a sign
+    that flips with the speed step is not a reproduction), the number of grid-dependent
+    Fig. 14 ratios, and the full cost (:func:`full_cost`)."""
     try:
-        run = paper.run_paper(setup_from(x), "fit",
-                              keys=("front-ride-height-plus", "rear-ride-height-38"))
-        n = paper.evaluate_markers(run).n_passed
+        run = paper.run_paper(setup_from(x), "fit", keys=FIG14_KEYS)
+        result = paper.evaluate_markers(run)
+        flagged = {key for key, (variant, k, _) in paper._SIGN_MARKERS.items()
+                   if run.normalised(variant)[k].grid_dependent}
+        gd = len(flagged)
+        n = sum(m.passed and m.key not in flagged for m in result.markers)
     except Exception:  # noqa: BLE001
-        n = 0
-    r = cheap_residuals(x)
-    return n, 0.5 * float(np.sum(r ** 2))
+        return 1e6, 0, 4, 0.5 * float(np.sum(full_residuals(x, force) ** 2))
+    r = full_residuals(x, force, run)
+    return infeasibility(r[:N_RESIDUALS]), n, gd, 0.5 * float(np.sum(r ** 2))
 
 
 def explore(x0: np.ndarray, evaluations: int, seed: int = 20171214,
@@ -376,13 +591,18 @@ def explore(x0: np.ndarray, evaluations: int, seed: int = 20171214,
     return _x(u)
 
 
-def fit(restarts: int = 8, seed: int = 20171214, nfev: int = 150, stage2: bool = True,
-        candidates: int = 3, tries: int = 4, verbose: bool = True,
-        explore_evaluations: int = 0) -> np.ndarray:
-    """Optional exploration (:func:`explore`) from the start. Stage 1: least squares
-    from the start (or the explored point), then basin hopping (seeded restarts from
-    the best point). Stage 2: among the best stage-1 points and short polished
-    perturbations of them, the one passing the most markers (ties: lowest cost)."""
+def fit(restarts: int = 0, seed: int = 20171214, nfev: int = 0, stage2: bool = True,
+        candidates: int = 1, tries: int = 0, verbose: bool = True,
+        explore_evaluations: int = 0, search_generations: int = 0, offspring: int = 8,
+        n_jobs: int = 1, start: np.ndarray | None = None,
+        force: dict[str, float] | None = None, select: str = "markers") -> np.ndarray:
+    """Optional exploration (:func:`explore`, cheap cost) and parallel search
+    (:func:`parallel_search`, full cost) from the start. Stage 1 (``nfev > 0``): least
+    squares on the cheap residuals from the start (or the searched point), then basin
+    hopping (seeded restarts from the best point). Stage 2: among the best stage-1
+    points, short polished perturbations of them, the searched point and the start, the
+    one passing the most markers (ties: fewest grid-dependent Fig. 14 ratios, then the
+    lowest full cost). With the defaults nothing moves: the start is returned."""
     from scipy.optimize import least_squares
 
     def log(msg: str) -> None:
@@ -394,24 +614,30 @@ def fit(restarts: int = 8, seed: int = 20171214, nfev: int = 150, stage2: bool =
                             diff_step=1e-3, max_nfev=n)
         return float(sol.cost), sol.x
 
+    x_start = X0 if start is None else np.clip(start, LO, HI)
     rng = np.random.default_rng(seed)
-    best = _u(X0)
-    best_cost = 0.5 * float(np.sum(cheap_residuals(X0) ** 2))
-    log(f"start: cost {best_cost:.3f}")
+    best = _u(x_start)
+    log(f"start: cost {full_cost(x_start, force):.3f}")
     explored: list[np.ndarray] = []
     if explore_evaluations > 0:
-        best = _u(explore(X0, explore_evaluations, seed, log))
-        best_cost = 0.5 * float(np.sum(cheap_residuals(_x(best)) ** 2))
+        best = _u(explore(_x(best), explore_evaluations, seed, log))
+        explored.append(best)
+    if search_generations > 0:
+        x, _ = parallel_search(_x(best), search_generations, offspring, seed, n_jobs,
+                               force=force, select=select, log=log)
+        best = _u(x)
         explored.append(best)
     found: list[tuple[float, np.ndarray]] = []
-    for k in range(restarts + 1):
-        u0 = best if k == 0 else np.clip(best + rng.normal(0.0, 0.06, best.size), 0, 1)
-        t = time.time()
-        c, u = polish(u0, nfev)
-        found.append((c, u))
-        log(f"stage 1, run {k}: cost {c:.3f} ({time.time() - t:.0f} s)")
-        if c < best_cost:
-            best, best_cost = u, c
+    if nfev > 0:
+        best_cost = 0.5 * float(np.sum(cheap_residuals(_x(best)) ** 2))
+        for k in range(restarts + 1):
+            u0 = best if k == 0 else np.clip(best + rng.normal(0.0, 0.06, best.size), 0, 1)
+            t = time.time()
+            c, u = polish(u0, nfev)
+            found.append((c, u))
+            log(f"stage 1, run {k}: cost {c:.3f} ({time.time() - t:.0f} s)")
+            if c < best_cost:
+                best, best_cost = u, c
     if not stage2:
         return _x(best)
     found.sort(key=lambda cu: cu[0])
@@ -419,14 +645,16 @@ def fit(restarts: int = 8, seed: int = 20171214, nfev: int = 150, stage2: bool =
     for u in list(pool):
         for _ in range(tries):
             pool.append(polish(np.clip(u + rng.normal(0.0, 0.02, u.size), 0, 1), nfev // 4)[1])
-    pool += explored      # so do the explored point ...
-    pool.append(_u(X0))   # ... and the start: polishing can lose grid-sensitive markers
+    pool += explored           # so do the searched points ...
+    pool.append(_u(x_start))   # ... and the start: polishing can lose grid-sensitive markers
     scored = []
     for i, u in enumerate(pool):
-        n, c = marker_score(_x(u))
-        scored.append((-n, c, i))
-        log(f"stage 2, candidate {i}: {n} markers pass, cost {c:.3f}")
-    _, _, pick = min(scored)
+        bad, n, gd, c = marker_score(_x(u), force)
+        scored.append((round(bad, 6), -n, gd, c, i))
+        log(f"stage 2, candidate {i}: infeasibility {bad:.3f}, {n} markers pass (Fig. 14 "
+            f"signs only when not grid-dependent), {gd} grid-dependent Fig. 14 ratios, "
+            f"cost {c:.3f}")
+    pick = min(scored)[-1]
     return _x(pool[pick])
 
 
@@ -438,7 +666,7 @@ HEADER = """\
 # aeroride reference car: a Formula 3 car (Dallara F312 class) calibrated to the
 # published behaviour of the paper's car (Marchesin, Barbosa, Gadola, Chindamo, High
 # downforce race car vertical dynamics: aerodynamic index, Vehicle System Dynamics
-# 2017, doi:10.1080/00423114.2017.1413196; docs/model-spec.md section 8).
+# 2017, doi:10.1080/00423114.2017.1413196; docs/paper-reproduction.md).
 #
 # The paper's car data is confidential. This car is NOT the paper's: it is the result
 # of scripts/calibrate_f3.py (a bounded least-squares fit of these values to the
@@ -584,32 +812,77 @@ def print_markers(setup: dict[str, Any]) -> None:
     print(paper.evaluate_markers(run).markdown())
 
 
+def print_forced(setup: dict[str, Any], force: dict[str, float]) -> None:
+    """One line per forced marker (its value, pass or fail) and the markers that fail
+    on the searched car, against the start car: what reaching the forced marker costs."""
+    run = paper.run_paper(copy.deepcopy(setup), "forced")
+    result = paper.evaluate_markers(run)
+    for key in force:
+        m = result[key]
+        print(f"forced {key}: {m.ours} ({'pass' if m.passed else 'fail'})")
+    failing = [m.key for m in result.markers if not m.passed]
+    print(f"failing on the searched car ({len(failing)}): {', '.join(failing)}")
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--write", action="store_true", help="write the setups")
     ap.add_argument("--check", action="store_true",
                     help="only evaluate the markers of the bundled setup")
     ap.add_argument("--restarts", type=int, default=0)
-    ap.add_argument("--nfev", type=int, default=150)
+    ap.add_argument("--nfev", type=int, default=0,
+                    help="least-squares evaluations per stage-1 run (0: no stage 1)")
     ap.add_argument("--no-stage2", action="store_true")
     ap.add_argument("--candidates", type=int, default=1)
     ap.add_argument("--tries", type=int, default=0)
     ap.add_argument("--explore", type=int, default=0, metavar="N",
                     help="N evaluations of a seeded random search from the start first")
+    ap.add_argument("--search", type=int, default=0, metavar="G",
+                    help="G generations of the parallel search on the full cost")
+    ap.add_argument("--offspring", type=int, default=8, help="candidates per generation")
+    ap.add_argument("--jobs", type=int, default=1, help="joblib worker processes")
+    ap.add_argument("--seed", type=int, default=20171214)
+    ap.add_argument("--start", choices=("bundled", "independent"), default="bundled",
+                    help="start values: the script's (bundled car) or the independent "
+                         "fit's per-corner values clipped into the bounds")
+    ap.add_argument("--select", choices=("markers", "cost"), default="markers",
+                    help="search acceptance: most markers (then fewest grid-dependent "
+                         "Fig. 14 ratios, then cost), or the cost alone")
+    ap.add_argument("--from", dest="from_values", default=None, metavar="VALUES",
+                    help="start from these parameter values (space separated, the "
+                         "'searched point' line of an earlier run)")
+    ap.add_argument("--score-independent", action="store_true",
+                    help="only evaluate the independent fit's values unclipped, with the "
+                         "start's aero map")
+    ap.add_argument("--force", action="append", default=[], metavar="KEY=W",
+                    help="multiply the residual of marker KEY by W (repeatable)")
     args = ap.parse_args(argv)
     warnings.filterwarnings("ignore", category=RuntimeWarning)
+    if args.score_independent:
+        # the independent fit's values as they are (outside the bounds), this aero map
+        d = dict(zip(NAMES, X0, strict=True)) | INDEPENDENT
+        print_markers(setup_from(np.array([d[n] for n in NAMES])))
+        return 0
     if args.check:
         from aeroride_cli.io import read_yaml
 
         print_markers(read_yaml(SETUP))
         return 0
-    x = fit(args.restarts, nfev=args.nfev, stage2=not args.no_stage2,
-            candidates=args.candidates, tries=args.tries, explore_evaluations=args.explore)
+    force = {k: float(w) for k, w in (f.split("=") for f in args.force)}
+    start = independent_start() if args.start == "independent" else X0
+    if args.from_values:
+        start = np.array([float(v) for v in args.from_values.split()])
+    x = fit(args.restarts, seed=args.seed, nfev=args.nfev, stage2=not args.no_stage2,
+            candidates=args.candidates, tries=args.tries, explore_evaluations=args.explore,
+            search_generations=args.search, offspring=args.offspring, n_jobs=args.jobs,
+            start=start, force=force, select=args.select)
     setup = setup_from(x)
     print("fitted parameters:")
     for p, v in zip(PARAMS, x, strict=True):
         print(f"  {p.name:22s} {_round(float(v)):>12g} {p.unit:8s} {p.what}")
     print_markers(setup)
+    if force:
+        print_forced(setup, force)
     if args.write:
         write(setup)
     return 0

@@ -1,7 +1,7 @@
 # aeroride reference car: a Formula 3 car (Dallara F312 class) calibrated to the
 # published behaviour of the paper's car (Marchesin, Barbosa, Gadola, Chindamo, High
 # downforce race car vertical dynamics: aerodynamic index, Vehicle System Dynamics
-# 2017, doi:10.1080/00423114.2017.1413196; docs/model-spec.md section 8).
+# 2017, doi:10.1080/00423114.2017.1413196; docs/paper-reproduction.md).
 #
 # The paper's car data is confidential. This car is NOT the paper's: it is the result
 # of scripts/calibrate_f3.py (a bounded least-squares fit of these values to the
@@ -33,33 +33,33 @@
 # - diffuser stall near 20 mm rear ride height (paper, Fig. 2 and section 3.1).
 #
 # Units: the setup-sheet units of docs/interface-spec.md (mm, N/mm, kg, per corner).
-# Total mass 550.1 kg with driver, 45.2 % on the front axle.
+# Total mass 550.4 kg with driver, 45.1 % on the front axle.
 name: F3 baseline
-sprung_mass: 506.353         # kg, with driver and fuel (total fitted, 550-565)
-pitch_inertia: 494.359       # kg m^2 about the sprung CG (fitted, 380-750)
+sprung_mass: 506.743         # kg, with driver and fuel (total fitted, 550-565)
+pitch_inertia: 478.384       # kg m^2 about the sprung CG (fitted, 380-750)
 wheelbase: 2800             # mm (Dallara F312)
-cg_to_front_axle: 1540    # mm (a), fitted within 40-45 % front weight
+cg_to_front_axle: 1541.7    # mm (a), fitted within 40-45 % front weight
 static_ride_height:            # mm at the axles, at rest
-  front: 27.6115         # fitted (20-40)
+  front: 27.3749         # fitted (20-40)
   rear: 36             # paper: 36 mm
 front:                         # per corner
-  unsprung_mass: 10.3741   # kg
-  tyre_rate: 103.418       # N/mm, vertical (fitted, 100-200)
-  spring_rate: 97.0177     # N/mm at the spring (fitted, 80-250)
+  unsprung_mass: 10.1801   # kg
+  tyre_rate: 107.333       # N/mm, vertical (fitted, 100-200)
+  spring_rate: 84.2928     # N/mm at the spring (fitted, 80-250)
   motion_ratio: 1       # wheel travel / spring travel
-  damping: 2048.36       # N s/m at the wheel, linear (fitted, 1500-6000)
+  damping: 2011.06       # N s/m at the wheel, linear (fitted, 1500-6000)
   bump_stop:
     gap: 0                 # mm at the spring, from static (paper: 0 mm, engaged from static)
-    coefficients: [82.6894, 0.170188, 0.00143603, 0.387847]   # a1..a4: N/mm, N/mm^2, N/mm^3, N/mm^4
+    coefficients: [62.4933, 6.63758, 0.18153, 0.467828]   # a1..a4: N/mm, N/mm^2, N/mm^3, N/mm^4
 rear:                         # per corner
-  unsprung_mass: 11.4861   # kg
-  tyre_rate: 185.406       # N/mm, vertical (fitted, 100-200)
-  spring_rate: 80.1419     # N/mm at the spring (fitted, 80-250)
+  unsprung_mass: 11.6318   # kg
+  tyre_rate: 191.094       # N/mm, vertical (fitted, 100-200)
+  spring_rate: 88.1733     # N/mm at the spring (fitted, 80-250)
   motion_ratio: 1       # wheel travel / spring travel
-  damping: 4361.51       # N s/m at the wheel, linear (fitted, 1500-6000)
+  damping: 4517.72       # N s/m at the wheel, linear (fitted, 1500-6000)
   bump_stop:
     gap: 6                 # mm at the spring, from static (paper: 6 mm)
-    coefficients: [4.45455, 8.0e-09, 2.0e-09, 0.137463]   # a1..a4: N/mm, N/mm^2, N/mm^3, N/mm^4
+    coefficients: [4.40817, 0.0746376, 0.0979226, 0.144482]   # a1..a4: N/mm, N/mm^2, N/mm^3, N/mm^4
 aero:
   reference_area: 1          # m^2 (S); C_z below is C_z S
   air_density: 1.225         # kg/m^3
@@ -67,5 +67,5 @@ aero:
   # Fitted as a front-axle load map F and a rear-axle load map R with
   # C_z = F + R and C_m = -R; R peaks near the stall ride height, so below it
   # lowering the rear loses downforce (dC_z/dh_r > 0: diffuser stall).
-  cz: {c0: 3.47563, hf: 0.00604599, hr: 0.030702, hf2: -0.000135922, hr2: -0.000842409, hfhr: 0}
-  cm: {c0: -2.09341, hf: -0.00879669, hr: -0.0270383, hf2: 0, hr2: 0.000842409, hfhr: 0}
+  cz: {c0: 3.40275, hf: 0.00941587, hr: 0.0210084, hf2: -0.00012409, hr2: -0.000559293, hfhr: 0}
+  cm: {c0: -2.07086, hf: -0.0101756, hr: -0.0177983, hf2: 0, hr2: 0.000559293, hfhr: 0}

@@ -34,13 +34,15 @@ ROOT = Path(__file__).resolve().parents[1]
 #: Markers that do not pass on the bundled car because of a documented conflict:
 #: key -> (the value documented in docs/paper-reproduction.md, tolerance of the check).
 DOCUMENTED: dict[str, tuple[float, float]] = {
-    "rear_tyre_deflection_230": (15.12, 0.05),      # mm (paper 18 +/- 2): conflict 1
-    "front_end_bounce_min": (3.96, 0.02),           # Hz (paper 3.5 +/- 0.3): conflict 1
-    "rear_end_bounce_min": (3.82, 0.02),            # Hz (paper 6.3 +/- 0.3): conflict 1
-    "rear_end_bounce_max": (6.66, 0.02),            # Hz (paper 7.5 +/- 0.3): conflict 1
-    "front_end_bounce_unstable_speed": (219.0, 0.5),  # km/h (paper 180 +/- 15): conflict 6
-    "pmi_rear_38_circuit1": (1.137, 0.02),          # PMI ratio (paper < 1): conflict 3
-    "rear_38_variance_drop": (0.91, 0.02),          # fall (paper: none): conflict 2
+    "rear_ride_height_100": (26.71, 0.05),          # mm (paper 24 +/- 2): conflict 4
+    "rear_tyre_deflection_230": (14.49, 0.05),      # mm (paper 18 +/- 2): conflict 1
+    "front_end_bounce_min": (3.93, 0.02),           # Hz (paper 3.5 +/- 0.3): conflict 1
+    "rear_end_bounce_min": (3.94, 0.02),            # Hz (paper 6.3 +/- 0.3): conflict 1
+    "rear_end_bounce_max": (6.62, 0.02),            # Hz (paper 7.5 +/- 0.3): conflict 1
+    # km/h (paper 180 +/- 15): no zero crossing to 235 km/h (NaN): conflict 6
+    "front_end_bounce_unstable_speed": (math.nan, 0.5),
+    "pmi_rear_38_circuit1": (1.106, 0.02),          # PMI ratio (paper < 1): conflict 3
+    "rear_38_variance_drop": (0.62, 0.02),          # fall (paper: none): conflict 2
 }
 
 
@@ -68,9 +70,22 @@ def test_marker(result: paper.MarkerResult, key: str) -> None:
         value, tol = DOCUMENTED[key]
         assert not m.passed, f"{key} now passes: update docs/paper-reproduction.md"
         assert m.spec.conflict, f"{key} fails without a documented conflict"
-        assert m.value == pytest.approx(value, abs=tol), (key, m.value, m.detail)
+        assert m.value == pytest.approx(value, abs=tol, nan_ok=True), (key, m.value,
+                                                                         m.detail)
     else:
         assert m.passed, (key, m.ours, m.spec.paper, m.detail)
+
+
+def test_fig14_ratios_are_not_grid_dependent(run: paper.PaperRun) -> None:
+    """The fit keeps every damping ratio of the car and of its two Fig. 14 variants
+    positive over circuits 1 and 2 (docs/paper-reproduction.md, conflict 6), so no
+    Fig. 14 ratio of the bundled car changes with the speed step."""
+    for variant in ("front-ride-height-plus", "rear-ride-height-38"):
+        for res in run.normalised(variant):
+            assert not res.grid_dependent, (variant, res.track, res.damping_crossings,
+                                            res.half_step_change)
+            assert res.pmi_half_step is not None and res.pmi is not None
+            assert res.pmi_half_step == pytest.approx(res.pmi, rel=0.01)
 
 
 def test_conflict_notes_only_on_documented_markers(result: paper.MarkerResult) -> None:

@@ -3,54 +3,54 @@
 #     python scripts/calibrate_f3.py --write
 # from the baseline with aeroride_cli.paper.variant_setup; do not edit.
 name: F3 baseline [springs x0.8, tyres x1.2]
-sprung_mass: 506.353
-pitch_inertia: 494.359
+sprung_mass: 506.743
+pitch_inertia: 478.384
 wheelbase: 2800.0
-cg_to_front_axle: 1540.0
+cg_to_front_axle: 1541.7
 static_ride_height:
-  front: 27.6115
+  front: 27.3749
   rear: 36.0
 front:
-  unsprung_mass: 10.3741
-  tyre_rate: 124.1016
-  spring_rate: 77.61416
+  unsprung_mass: 10.1801
+  tyre_rate: 128.7996
+  spring_rate: 67.43424
   motion_ratio: 1.0
-  damping: 2048.36
+  damping: 2011.06
   bump_stop:
     gap: 0.0
     coefficients:
-    - 82.6894
-    - 0.170188
-    - 0.00143603
-    - 0.387847
+    - 62.4933
+    - 6.63758
+    - 0.18153
+    - 0.467828
 rear:
-  unsprung_mass: 11.4861
-  tyre_rate: 222.4872
-  spring_rate: 64.11352
+  unsprung_mass: 11.6318
+  tyre_rate: 229.3128
+  spring_rate: 70.53864
   motion_ratio: 1.0
-  damping: 4361.51
+  damping: 4517.72
   bump_stop:
     gap: 6.0
     coefficients:
-    - 4.45455
-    - 8.0e-09
-    - 2.0e-09
-    - 0.137463
+    - 4.40817
+    - 0.0746376
+    - 0.0979226
+    - 0.144482
 aero:
   reference_area: 1.0
   air_density: 1.225
   ride_height_reference: road
   cz:
-    c0: 3.47563
-    hf: 0.00604599
-    hr: 0.030702
-    hf2: -0.000135922
-    hr2: -0.000842409
+    c0: 3.40275
+    hf: 0.00941587
+    hr: 0.0210084
+    hf2: -0.00012409
+    hr2: -0.000559293
     hfhr: 0.0
   cm:
-    c0: -2.09341
-    hf: -0.00879669
-    hr: -0.0270383
+    c0: -2.07086
+    hf: -0.0101756
+    hr: -0.0177983
     hf2: 0.0
-    hr2: 0.000842409
+    hr2: 0.000559293
     hfhr: 0.0
