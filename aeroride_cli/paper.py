@@ -300,7 +300,7 @@ _CONFLICT_REAR_70 = ("reachable within the bounds (a search forcing it gets 6.19
                      "by giving up the rear tyre deflection at 100 km/h and four more trim "
                      "and mode markers (docs/paper-reproduction.md, conflict 1)")
 _CONFLICT_NAMES = ("the front is the stiffer end at low speed, so the two sprung modes swap "
-                   "names near 72.5 and 122.5 km/h; a front softer than the rear at low "
+                   "names near 75 and 125 km/h; a front softer than the rear at low "
                    "speed loses front trim markers (conflict 1)")
 _CONFLICT_ONSET = ("a front-end bounce that turns unstable inside circuits 1 and 2 (56-224 "
                    "km/h) makes every Fig. 14 ratio grid-dependent; the fit keeps it stable "
