@@ -265,3 +265,60 @@ def test_cli_paper_bad_car(tmp_path: Path) -> None:
 
     r = CliRunner().invoke(_app(), ["paper", str(tmp_path / "missing.yaml")])
     assert r.exit_code == 2
+
+
+def test_marker_score_of_the_bundled_car() -> None:
+    """The search's selection key on the script's start (the bundled car): plausible,
+    every passing marker counted (no Fig. 14 ratio is grid-dependent), as many as
+    ``aeroride paper`` reports."""
+    mod = _calibrate_module()
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)
+        bad, n, gd, cost = mod.marker_score(mod.X0)
+        result = paper.evaluate_markers(paper.run_paper())
+    assert bad == 0.0
+    assert gd == 0
+    assert n == result.n_passed
+    assert cost > 0
+
+
+def test_parallel_search_does_not_depend_on_jobs() -> None:
+    """All random numbers of the search are drawn in the main process: one worker and
+    two give the same point and key."""
+    mod = _calibrate_module()
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)
+        x1, k1 = mod.parallel_search(mod.X0, 2, offspring=4, seed=7, n_jobs=1)
+        x2, k2 = mod.parallel_search(mod.X0, 2, offspring=4, seed=7, n_jobs=2)
+    assert np.array_equal(x1, x2)
+    assert k1 == k2
+
+
+def test_mode_rates_tangent_is_the_derivative_at_trim() -> None:
+    """scripts/mode_rates.py's tangent rate is dF/dx of spring plus bump stop at the trim
+    travel: checked against a central finite difference of the wheel force, and the
+    secant against F(x) / x."""
+    path = ROOT / "scripts" / "mode_rates.py"
+    if not path.is_file():
+        pytest.skip("scripts/ is not in this tree (installed package)")
+    from aeroride_cli.model.suspension import wheel_force
+    from aeroride_cli.model.trim import find_operating_point
+
+    spec = importlib.util.spec_from_file_location("mode_rates", path)
+    assert spec is not None and spec.loader is not None
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)
+        table = mod.rate_table(None, [230.0])
+    rear = next(line for line in table.splitlines() if line.startswith("| 230 | rear"))
+    cells = [c.strip() for c in rear.strip("|").split("|")]
+    travel, secant, tangent = float(cells[2]), float(cells[3]), float(cells[4])
+    car = load_setup(resolve_setup(None))
+    x = float(find_operating_point(car, np.array([230.0 / 3.6])).travel_rear[0])
+    h = 1e-6
+    fd = float(wheel_force(x + h, car.rear) - wheel_force(x - h, car.rear)) / (2 * h) / 2
+    assert travel == pytest.approx(x * 1e3, abs=0.005)
+    assert tangent == pytest.approx(fd / 1e3, abs=0.05)
+    assert secant == pytest.approx(float(wheel_force(x, car.rear)) / x / 2 / 1e3, abs=0.05)
+    assert tangent > 2 * secant       # the engaged progressive rear bump stop
