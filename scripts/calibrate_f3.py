@@ -484,6 +484,16 @@ def parallel_search(x0: np.ndarray, generations: int, offspring: int = 8,
     when it falls below 0.002 (the parent is kept: a restart around the best point)."""
     from joblib import Parallel, delayed
 
+    module = sys.modules.get(_keys.__module__)
+    if n_jobs != 1 and module is not None and module.__name__ != "__main__":
+        # imported from a file (tests): the workers cannot import it by name, so its
+        # functions travel by value, as they do when this runs as a script
+        try:
+            import cloudpickle  # what joblib >= 1.5 pickles with
+        except ImportError:       # older joblib bundles it
+            from joblib.externals import cloudpickle  # type: ignore[no-redef]
+
+        cloudpickle.register_pickle_by_value(module)
     rng = np.random.default_rng(seed)
     u = _u(x0)
     f = _keys([u], force, select)[0]
