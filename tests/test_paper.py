@@ -34,13 +34,15 @@ ROOT = Path(__file__).resolve().parents[1]
 #: Markers that do not pass on the bundled car because of a documented conflict:
 #: key -> (the value documented in docs/paper-reproduction.md, tolerance of the check).
 DOCUMENTED: dict[str, tuple[float, float]] = {
-    "rear_tyre_deflection_230": (15.12, 0.05),      # mm (paper 18 +/- 2): conflict 1
-    "front_end_bounce_min": (3.96, 0.02),           # Hz (paper 3.5 +/- 0.3): conflict 1
-    "rear_end_bounce_min": (3.82, 0.02),            # Hz (paper 6.3 +/- 0.3): conflict 1
-    "rear_end_bounce_max": (6.66, 0.02),            # Hz (paper 7.5 +/- 0.3): conflict 1
-    "front_end_bounce_unstable_speed": (219.0, 0.5),  # km/h (paper 180 +/- 15): conflict 6
-    "pmi_rear_38_circuit1": (1.137, 0.02),          # PMI ratio (paper < 1): conflict 3
-    "rear_38_variance_drop": (0.91, 0.02),          # fall (paper: none): conflict 2
+    "rear_ride_height_100": (26.71, 0.05),          # mm (paper 24 +/- 2): conflict 4
+    "rear_tyre_deflection_230": (14.49, 0.05),      # mm (paper 18 +/- 2): conflict 1
+    "front_end_bounce_min": (3.93, 0.02),           # Hz (paper 3.5 +/- 0.3): conflict 1
+    "rear_end_bounce_min": (3.94, 0.02),            # Hz (paper 6.3 +/- 0.3): conflict 1
+    "rear_end_bounce_max": (6.62, 0.02),            # Hz (paper 7.5 +/- 0.3): conflict 1
+    # km/h (paper 180 +/- 15): no zero crossing to 235 km/h (NaN): conflict 6
+    "front_end_bounce_unstable_speed": (math.nan, 0.5),
+    "pmi_rear_38_circuit1": (1.106, 0.02),          # PMI ratio (paper < 1): conflict 3
+    "rear_38_variance_drop": (0.62, 0.02),          # fall (paper: none): conflict 2
 }
 
 
@@ -68,9 +70,22 @@ def test_marker(result: paper.MarkerResult, key: str) -> None:
         value, tol = DOCUMENTED[key]
         assert not m.passed, f"{key} now passes: update docs/paper-reproduction.md"
         assert m.spec.conflict, f"{key} fails without a documented conflict"
-        assert m.value == pytest.approx(value, abs=tol), (key, m.value, m.detail)
+        assert m.value == pytest.approx(value, abs=tol, nan_ok=True), (key, m.value,
+                                                                         m.detail)
     else:
         assert m.passed, (key, m.ours, m.spec.paper, m.detail)
+
+
+def test_fig14_ratios_are_not_grid_dependent(run: paper.PaperRun) -> None:
+    """The fit keeps every damping ratio of the car and of its two Fig. 14 variants
+    positive over circuits 1 and 2 (docs/paper-reproduction.md, conflict 6), so no
+    Fig. 14 ratio of the bundled car changes with the speed step."""
+    for variant in ("front-ride-height-plus", "rear-ride-height-38"):
+        for res in run.normalised(variant):
+            assert not res.grid_dependent, (variant, res.track, res.damping_crossings,
+                                            res.half_step_change)
+            assert res.pmi_half_step is not None and res.pmi is not None
+            assert res.pmi_half_step == pytest.approx(res.pmi, rel=0.01)
 
 
 def test_conflict_notes_only_on_documented_markers(result: paper.MarkerResult) -> None:
@@ -246,3 +261,60 @@ def test_cli_paper_bad_car(tmp_path: Path) -> None:
 
     r = CliRunner().invoke(_app(), ["paper", str(tmp_path / "missing.yaml")])
     assert r.exit_code == 2
+
+
+def test_marker_score_of_the_bundled_car() -> None:
+    """The search's selection key on the script's start (the bundled car): plausible,
+    every passing marker counted (no Fig. 14 ratio is grid-dependent), as many as
+    ``aeroride paper`` reports."""
+    mod = _calibrate_module()
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)
+        bad, n, gd, cost = mod.marker_score(mod.X0)
+        result = paper.evaluate_markers(paper.run_paper())
+    assert bad == 0.0
+    assert gd == 0
+    assert n == result.n_passed
+    assert cost > 0
+
+
+def test_parallel_search_does_not_depend_on_jobs() -> None:
+    """All random numbers of the search are drawn in the main process: one worker and
+    two give the same point and key."""
+    mod = _calibrate_module()
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)
+        x1, k1 = mod.parallel_search(mod.X0, 2, offspring=4, seed=7, n_jobs=1)
+        x2, k2 = mod.parallel_search(mod.X0, 2, offspring=4, seed=7, n_jobs=2)
+    assert np.array_equal(x1, x2)
+    assert k1 == k2
+
+
+def test_mode_rates_tangent_is_the_derivative_at_trim() -> None:
+    """scripts/mode_rates.py's tangent rate is dF/dx of spring plus bump stop at the trim
+    travel: checked against a central finite difference of the wheel force, and the
+    secant against F(x) / x."""
+    path = ROOT / "scripts" / "mode_rates.py"
+    if not path.is_file():
+        pytest.skip("scripts/ is not in this tree (installed package)")
+    from aeroride_cli.model.suspension import wheel_force
+    from aeroride_cli.model.trim import find_operating_point
+
+    spec = importlib.util.spec_from_file_location("mode_rates", path)
+    assert spec is not None and spec.loader is not None
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)
+        table = mod.rate_table(None, [230.0])
+    rear = next(line for line in table.splitlines() if line.startswith("| 230 | rear"))
+    cells = [c.strip() for c in rear.strip("|").split("|")]
+    travel, secant, tangent = float(cells[2]), float(cells[3]), float(cells[4])
+    car = load_setup(resolve_setup(None))
+    x = float(find_operating_point(car, np.array([230.0 / 3.6])).travel_rear[0])
+    h = 1e-6
+    fd = float(wheel_force(x + h, car.rear) - wheel_force(x - h, car.rear)) / (2 * h) / 2
+    assert travel == pytest.approx(x * 1e3, abs=0.005)
+    assert tangent == pytest.approx(fd / 1e3, abs=0.05)
+    assert secant == pytest.approx(float(wheel_force(x, car.rear)) / x / 2 / 1e3, abs=0.05)
+    assert tangent > 2 * secant       # the engaged progressive rear bump stop
