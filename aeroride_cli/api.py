@@ -1,0 +1,176 @@
+"""The Python API: the ``aeroride`` commands as functions, in SI units.
+
+Every argument and result is SI (m, m/s, N, Hz) unless its name carries another unit.
+Results are the library's frozen dataclasses; :func:`table` turns one into a pandas
+table in the file units of the command line (mm, km/h) and :func:`figure` into a
+matplotlib figure. A notebook-style example is in ``docs/api.md``.
+
+Errors are raised, never turned into exit statuses: :class:`~aeroride_cli.errors.InputError`
+for bad input (naming the file and key), :class:`~aeroride_cli.errors.ComputationError`
+for a computation that failed.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from aeroride_cli import analysis
+from aeroride_cli.analysis import FrequencyResponse, IndexResult, ModesResult, VarianceDensity
+from aeroride_cli.model.car import Car, Settings, Track
+from aeroride_cli.model.trim import TrimResult
+from aeroride_cli.units import KMH
+
+if TYPE_CHECKING:
+    import pandas as pd
+    from matplotlib.axes import Axes
+    from matplotlib.figure import Figure
+
+__all__ = ["PmiResult", "figure", "load_car", "load_track", "modes", "pmi", "response",
+           "settings", "table", "trim"]
+
+
+def load_car(setup: str | Path | None = None) -> Car:
+    """A car from a setup file or a bundled setup name (default: ``f3-baseline``).
+
+    Raises
+    ------
+    InputError
+        For a missing, unreadable or invalid file, naming the file and key.
+    """
+    from aeroride_cli.errors import InputError
+    from aeroride_cli.io import load_setup, resolve_setup
+
+    path = resolve_setup(None if setup is None else str(setup))
+    if not path.exists():
+        raise InputError(f"setup file {str(path)!r} not found")
+    return load_setup(path)
+
+
+def load_track(track: str | Path) -> Track:
+    """A track from a track file or a bundled track name (``circuit1`` ... ``circuit4``)."""
+    from aeroride_cli.io import load_track as read_track
+
+    return read_track(track)
+
+
+def settings(speed_step: float = 2.5 / KMH, max_speed: float = 235.0 / KMH,
+             band: tuple[float, float] = (0.1, 60.0), road_class: str | None = None
+             ) -> Settings:
+    """Analysis settings.
+
+    Parameters
+    ----------
+    speed_step : float
+        Speed-grid step. [m/s]
+    max_speed : float
+        Highest grid speed (extended to a track's highest speed when needed). [m/s]
+    band : tuple of 2 floats
+        Frequency band of the variance integral. [Hz]
+    road_class : str, optional
+        ISO 8608 class A..H overriding the track's.
+    """
+    return Settings(speed_step=float(speed_step), max_speed=float(max_speed),
+                    band=(float(band[0]), float(band[1])), road_class=road_class)
+
+
+def trim(car: Car, settings: Settings | None = None) -> TrimResult:
+    """Quasi-static trim at every grid speed: ride heights, deflections, aero."""
+    return analysis.trim_sweep(car, settings or Settings())
+
+
+def modes(car: Car, settings: Settings | None = None) -> ModesResult:
+    """Frequency, damping ratio and stability of the four modes at every grid speed."""
+    return analysis.modes(car, settings or Settings())
+
+
+def response(car: Car, speeds: ArrayLike, settings: Settings | None = None
+             ) -> FrequencyResponse:
+    """Frequency response per metre of road at the given speeds. [m/s]"""
+    return analysis.response(car, np.atleast_1d(np.asarray(speeds, dtype=float)),
+                             settings or Settings())
+
+
+@dataclass(frozen=True)
+class PmiResult:
+    """The index of a car on a track and the variance density it integrates.
+
+    Attributes
+    ----------
+    index : IndexResult
+        PMI, ABI and completeness (normalised when a baseline was given).
+    density : VarianceDensity
+        The car's variance density vs speed.
+    baseline : VarianceDensity or None
+        The baseline's, when given.
+    """
+
+    index: IndexResult
+    density: VarianceDensity
+    baseline: VarianceDensity | None = None
+
+    @property
+    def pmi(self) -> float | None:
+        """Pitch moment index (None when incomplete). [N^2 m^2 m/s]"""
+        return self.index.pmi
+
+
+def pmi(car: Car, track: Track, settings: Settings | None = None,
+        baseline: Car | None = None) -> PmiResult:
+    """Pitch moment index (and ABI) of a car on a track, normalised to ``baseline``."""
+    s = settings or Settings()
+    vd = analysis.variance_density(car, s, (track,))
+    index = analysis.index_from_density(vd, track, s.road_class)
+    vd_base = None
+    if baseline is not None:
+        vd_base = analysis.variance_density(baseline, s, (track,))
+        index = analysis.normalise(
+            index, analysis.index_from_density(vd_base, track, s.road_class))
+    return PmiResult(index, vd, vd_base)
+
+
+def table(result: Any) -> pd.DataFrame:
+    """The command's table of a result (file units: mm, km/h), as a pandas DataFrame."""
+    from aeroride_cli.report import tables
+
+    if isinstance(result, TrimResult):
+        return tables.trim_table(result)
+    if isinstance(result, ModesResult):
+        return tables.modes_table(result)
+    if isinstance(result, FrequencyResponse):
+        return tables.response_table(result)
+    if isinstance(result, PmiResult):
+        return tables.variance_density_table(result.density, result.index)
+    raise TypeError(f"no table for a {type(result).__name__}")
+
+
+def figure(result: Any, ax: Axes | None = None) -> Figure:
+    """The command's figure of a result; with ``ax``, its main panel drawn into ``ax``."""
+    from aeroride_cli.report import plots
+
+    if ax is not None:
+        if isinstance(result, TrimResult):
+            drawn = plots.ride_height_plot(result, ax)
+        elif isinstance(result, ModesResult):
+            drawn = plots.frequency_plot(result, ax)
+        elif isinstance(result, FrequencyResponse):
+            drawn = plots.gain_plot(result, "pitch_moment", ax)
+        elif isinstance(result, PmiResult):
+            drawn = plots.variance_density_plot(result.density, result.index, "pitch_moment",
+                                                ax, baseline=result.baseline)
+        else:
+            raise TypeError(f"no figure for a {type(result).__name__}")
+        return drawn.get_figure()  # type: ignore[return-value]
+    if isinstance(result, TrimResult):
+        return plots.trim_ride_heights_figure(result)
+    if isinstance(result, ModesResult):
+        return plots.modes_frequency_damping_figure(result)
+    if isinstance(result, FrequencyResponse):
+        return plots.response_gain_figure(result)
+    if isinstance(result, PmiResult):
+        return plots.pmi_variance_density_figure(result.density, result.index, result.baseline)
+    raise TypeError(f"no figure for a {type(result).__name__}")
