@@ -12,6 +12,7 @@ for a computation that failed.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -30,8 +31,11 @@ if TYPE_CHECKING:
     from matplotlib.axes import Axes
     from matplotlib.figure import Figure
 
-__all__ = ["PmiResult", "figure", "load_car", "load_track", "modes", "pmi", "response",
-           "settings", "table", "trim"]
+    from aeroride_cli.paper import MarkerResult
+    from aeroride_cli.sweep import SweepRun
+
+__all__ = ["PmiResult", "batch", "figure", "load_car", "load_track", "modes", "paper", "pmi",
+           "response", "settings", "sweep", "table", "trim"]
 
 
 def load_car(setup: str | Path | None = None) -> Car:
@@ -133,8 +137,86 @@ def pmi(car: Car, track: Track, settings: Settings | None = None,
     return PmiResult(index, vd, vd_base)
 
 
+def _track(track: str | Path | Track) -> Track:
+    return track if isinstance(track, Track) else load_track(track)
+
+
+def sweep(setup: str | Path | None = None,
+          params: Sequence[tuple[str, Sequence[float] | None]] = (),
+          preset: str | None = None,
+          tracks: Sequence[str | Path | Track] = ("circuit1", "circuit2"),
+          settings: Settings | None = None, n_jobs: int = 1) -> SweepRun:
+    """PMI of setup variants on several tracks, normalised to the unswept car.
+
+    Parameters
+    ----------
+    setup : str or path, optional
+        Setup file or bundled name (default ``f3-baseline``).
+    params : sequence of (alias, values or None)
+        The grid, as ``aeroride sweep --param``: values in the setup file's units (mm,
+        N/mm, N s/m; a factor for ``cm_scale``); None for the default range.
+    preset : str, optional
+        ``"paper"``: the paper's Fig. 12 variants instead of ``params``.
+    tracks : sequence of track names, files or Track
+    settings : Settings, optional
+    n_jobs : int
+        Worker processes (1 in process, 0 auto, -1 all cores); results do not depend
+        on it.
+
+    Returns
+    -------
+    SweepRun
+        ``run.cases[0].rows``: (variant, index) per variant and track.
+    """
+    from aeroride_cli.io import resolve_setup, setup_to_dict
+    from aeroride_cli.sweep import run_cases, sweep_case
+
+    car = load_car(setup)
+    case = sweep_case(setup_to_dict(car), str(resolve_setup(None if setup is None
+                                                             else str(setup))),
+                      list(params), preset)
+    return run_cases([case], settings or Settings(), [_track(t) for t in tracks],
+                     n_jobs=n_jobs)
+
+
+def batch(manifest: str | Path, settings: Settings | None = None, n_jobs: int = 1
+          ) -> SweepRun:
+    """Every case of a batch manifest (``aeroride batch``); ``settings`` default to the
+    manifest's."""
+    from aeroride_cli.sweep import load_manifest, manifest_cases, run_cases
+
+    m = load_manifest(manifest)
+    if settings is None:
+        ms = m.settings
+        settings = Settings(
+            speed_step=float(ms.get("speed_step", 2.5)) / KMH,
+            max_speed=float(ms.get("max_speed", 235.0)) / KMH,
+            band=tuple(float(x) for x in ms.get("band", (0.1, 60.0))),  # type: ignore[arg-type]
+            road_class=ms.get("road_class"))
+    cases, tracks = manifest_cases(m)
+    return run_cases(cases, settings, tracks, n_jobs=n_jobs)
+
+
+def paper(setup: str | Path | None = None) -> MarkerResult:
+    """The paper's markers evaluated on a car (``aeroride paper``): paper value, ours,
+    pass/fail. ``table(result)`` gives the marker table."""
+    from aeroride_cli.io import read_yaml, resolve_setup
+    from aeroride_cli.io.maps import resolve_measured
+    from aeroride_cli.paper import evaluate_markers, run_paper
+
+    path = resolve_setup(None if setup is None else str(setup))
+    load_car(setup)  # the same checks and messages as load_car
+    run = run_paper(resolve_measured(read_yaml(path), str(path)).data, str(path))
+    return evaluate_markers(run)
+
+
 def table(result: Any) -> pd.DataFrame:
-    """The command's table of a result (file units: mm, km/h), as a pandas DataFrame."""
+    """The command's table of a result (file units: mm, km/h), as a pandas DataFrame.
+
+    Results of :func:`trim`, :func:`modes`, :func:`response`, :func:`pmi` (the variance
+    density vs speed) and :func:`paper` (the markers).
+    """
+    from aeroride_cli.paper import MarkerResult
     from aeroride_cli.report import tables
 
     if isinstance(result, TrimResult):
@@ -145,6 +227,8 @@ def table(result: Any) -> pd.DataFrame:
         return tables.response_table(result)
     if isinstance(result, PmiResult):
         return tables.variance_density_table(result.density, result.index)
+    if isinstance(result, MarkerResult):
+        return result.frame()
     raise TypeError(f"no table for a {type(result).__name__}")
 
 
