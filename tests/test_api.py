@@ -95,7 +95,9 @@ def test_paper_equals_the_command() -> None:
     assert result.n_passed == doc["passed"]
     ours = {m["key"]: m["value"] for m in result.rows()}
     for row in doc["rows"]:
-        assert ours[row["key"]] == pytest.approx(row["value"], rel=1e-12, nan_ok=True)
+        # a marker without a value (no zero crossing, say) is NaN here and null in JSON
+        expected = float("nan") if row["value"] is None else row["value"]
+        assert ours[row["key"]] == pytest.approx(expected, rel=1e-12, nan_ok=True)
     assert len(api.table(result)) == doc["total"]
 
 
