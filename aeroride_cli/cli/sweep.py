@@ -631,6 +631,24 @@ def _write_set(outdir: "OutDir", files: dict[str, bytes | str], members: Sequenc
     outdir.write_all(files, members=members)
 
 
+def _finish(fmt: Any, run: "SweepRun", records: list[dict[str, Any]], columns: Sequence[str],
+            doc: Callable[[], dict[str, Any]], tracks: Sequence["Track"],
+            outdir: "OutDir | None", *, rank_by: str, quiet: bool,
+            fail_above: float | None, gates: Sequence[Any], with_case: bool) -> None:
+    """Print the table of a sweep or batch, then apply its exit rules in order: an
+    incomplete reference (1), ``--fail-above`` (3), gate conditions (3), no PMI (1)."""
+    from aeroride_cli.cli import common as c
+
+    _emit(fmt, records, columns, _speed_text(run), doc,
+          _table_columns(columns, rank_by, any(t.speed_trace for t in tracks)))
+    if not quiet:
+        c.report_written(outdir)
+    _require_complete_references(run, with_case=with_case)
+    _gate(records, fail_above, with_case=with_case)
+    check_gates(records, gates, with_case=with_case)
+    _require_some_pmi(records)
+
+
 # ---------------------------------------------------------------------------------------
 # commands
 
@@ -780,7 +798,6 @@ def register(app: typer.Typer) -> None:
                 "rows": records,
             })
 
-        speed_text = _speed_text(run)
         if outdir is not None:
             files: dict[str, bytes | str] = {
                 "sweep.csv": _csv(records, columns),
@@ -792,14 +809,8 @@ def register(app: typer.Typer) -> None:
             _write_set(outdir, files, SWEEP_FILES)
             if report:
                 write_report(outdir.path)
-        _emit(fmt, records, columns, speed_text, doc,
-              _table_columns(columns, rank_by, any(t.speed_trace for t in tracks)))
-        if not quiet:
-            c.report_written(outdir)
-        _require_complete_references(run, with_case=False)
-        _gate(records, fail_above, with_case=False)
-        check_gates(records, gates, with_case=False)
-        _require_some_pmi(records)
+        _finish(fmt, run, records, columns, doc, tracks, outdir, rank_by=rank_by,
+                quiet=quiet, fail_above=fail_above, gates=gates, with_case=False)
 
     @app.command()
     @c.handle_errors
@@ -905,11 +916,5 @@ def register(app: typer.Typer) -> None:
             _write_set(outdir, files, BATCH_FILES)
             if report:
                 write_report(outdir.path)
-        _emit(fmt, records, columns, _speed_text(run), doc,
-              _table_columns(columns, rank_by, any(t.speed_trace for t in tracks)))
-        if not quiet:
-            c.report_written(outdir)
-        _require_complete_references(run, with_case=True)
-        _gate(records, gate, with_case=True)
-        check_gates(records, gates, with_case=True)
-        _require_some_pmi(records)
+        _finish(fmt, run, records, columns, doc, tracks, outdir, rank_by=rank_by,
+                quiet=quiet, fail_above=gate, gates=gates, with_case=True)
