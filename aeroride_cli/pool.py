@@ -67,7 +67,7 @@ def _warm_up(module: str) -> None:
 
 def start_workers(jobs: int, module: str) -> None:
     """Start ``jobs`` worker processes and have them import ``module`` (the engine whose
-    functions the work will run, e.g. ``"aeroride_cli.sweep"``), without waiting.
+    functions the work will run, e.g. ``"aeroride_cli.sweep.engine"``), without waiting.
 
     Nothing is started for ``jobs`` below 2 (the sweep runs in process). The module is
     named rather than imported here, so the main process does not pay for its import

@@ -22,6 +22,7 @@ import yaml
 from typer.testing import CliRunner
 
 from aeroride_cli import sweep
+from aeroride_cli.analysis import analysis_speeds
 from aeroride_cli.cli import app
 from aeroride_cli.errors import InputError
 from aeroride_cli.io import load_setup, load_track, resolve_setup, setup_to_dict
@@ -350,16 +351,16 @@ def test_chunked_tasks_give_the_points_of_one_task_per_setup(base: Any, tracks: 
     case = sweep.sweep_case(data, src, [("rear_damping", [3000.0, 3700.0]),
                                         ("rear_gap", [4.0, 8.0]),
                                         ("sprung_mass", [480.0, 520.0])])
-    speeds = sweep.analysis_speeds(SETTINGS, tuple(tracks), half_step=True, full_grid=False)
+    speeds = analysis_speeds(SETTINGS, tuple(tracks), half_step=True, full_grid=False)
     items = [(str(i), v.car) for i, v in enumerate(case.variants)]
     alone = [sweep.density_worker(k, c, SETTINGS, speeds)[1] for k, c in items]
     for size in (1, 3, len(items)):
-        sweep._TRIMS.clear()
+        sweep.engine._TRIMS.clear()
         got = [vd for i in range(0, len(items), size)
                for _, vd in sweep.density_chunk(items[i:i + size], SETTINGS, speeds)]
         for a, b in zip(alone, got, strict=True):
-            for name, x in sweep._density_arrays(a).items():
-                assert x.tobytes() == sweep._density_arrays(b)[name].tobytes(), (size, name)
+            for name, x in sweep.density_arrays(a).items():
+                assert x.tobytes() == sweep.density_arrays(b)[name].tobytes(), (size, name)
 
 
 def test_chunk_size_from_the_cost_and_the_balance() -> None:

@@ -428,7 +428,7 @@ def _start_workers(jobs: int, engine: str, n_setups: int, settings: "Settings") 
     # Analysis speeds (with the half step) ~ 1.5 x the grid; only the auto decision
     # uses it, and a wrong guess only starts the pool late or for nothing.
     n_speeds = int(1.5 * settings.max_speed / settings.speed_step)
-    start_workers(effective_jobs(jobs, n_setups, n_speeds), "aeroride_cli.sweep")
+    start_workers(effective_jobs(jobs, n_setups, n_speeds), "aeroride_cli.sweep.engine")
 
 
 def _check_gate(fail_above: float | None) -> None:

@@ -1,0 +1,310 @@
+"""Parallel computation of variance densities: one car over chunks of speeds, or many cars
+over chunks of setups (joblib/loky in process or in local workers, or dask.distributed).
+
+The workers (:func:`density_worker`, :func:`density_chunk`) are top-level pure
+functions of plain data (a :class:`~aeroride_cli.model.car.Car`,
+:class:`~aeroride_cli.model.car.Settings` and the speed array), found by the worker
+processes by their module path. Every point is computed by the same function on the
+same inputs whatever the engine, so results are bit-identical for any ``n_jobs`` and
+backend.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Iterator, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from aeroride_cli.analysis import (
+    VarianceDensity,
+    analysis_speeds,
+    concat_densities,
+    variance_density_at,
+)
+from aeroride_cli.errors import ComputationError, InputError
+from aeroride_cli.model.car import Car, Settings, Track
+from aeroride_cli.model.trim import TrimResult
+from aeroride_cli.pool import AUTO_PARALLEL_SPEEDS, effective_jobs
+from aeroride_cli.sweep.store import PointStore, point_key
+
+__all__ = ["AUTO_PARALLEL_SPEEDS", "SPEED_CHUNK", "PointStats", "chunk_size",
+           "compute_densities", "density_chunk", "density_worker", "speed_chunks",
+           "variance_density_parallel"]
+
+#: Speeds per chunk when a single car's grid is split over workers.
+SPEED_CHUNK = 48
+
+
+def speed_chunks(speeds: np.ndarray, size: int = SPEED_CHUNK) -> list[np.ndarray]:
+    """Consecutive chunks of ``size`` speeds (the last one shorter)."""
+    return [speeds[i:i + size] for i in range(0, speeds.size, size)]
+
+
+def variance_density_parallel(car: Car, settings: Settings, tracks: tuple[Track, ...] = (),
+                              n_jobs: int = 1, backend: str = "loky",
+                              scheduler: str | None = None,
+                              full_grid: bool = False) -> VarianceDensity:
+    """:func:`aeroride_cli.analysis.variance_density` with the speed grid split over jobs.
+
+    The speed grid is cut into chunks of a fixed size that does not depend on the
+    number of jobs, so the result is bit-identical for any ``n_jobs``.
+
+    Parameters
+    ----------
+    n_jobs : int
+        Worker processes; 1 runs in process, -1 or 0 uses all cores.
+    backend : {'loky', 'dask'}
+    scheduler : str, optional
+        ``tcp://HOST:PORT`` of a dask.distributed scheduler (backend 'dask').
+    full_grid : bool
+        Also the speeds outside the tracks' ranges (for plots over 0-max speed).
+    """
+    speeds = analysis_speeds(settings, tracks, half_step=True, full_grid=full_grid)
+    chunks = speed_chunks(speeds)
+    if n_jobs == 1 and backend != "dask":
+        parts = [variance_density_at(car, settings, c) for c in chunks]
+    else:
+        from joblib import Parallel, delayed
+
+        jobs = -1 if n_jobs <= 0 else n_jobs
+        if backend == "dask":
+            from aeroride_cli.dask_backend import dask_context
+
+            # Parallel() without ``backend``: the one dask_context selected. (A
+            # ``backend="dask"`` string here hits a joblib 1.6 bug: nesting_level is
+            # forwarded to the dask tasks.)
+            with dask_context(scheduler):
+                parts = Parallel(n_jobs=jobs)(
+                    delayed(variance_density_at)(car, settings, c) for c in chunks)
+        else:
+            parts = Parallel(n_jobs=jobs)(
+                delayed(variance_density_at)(car, settings, c) for c in chunks)
+    return concat_densities(list(parts))
+
+
+def density_worker(key: str, car: Car, settings: Settings, speeds: np.ndarray,
+                   keep_trim: bool = True) -> tuple[str, VarianceDensity]:
+    """The work of one point (top-level and pure, for joblib and dask workers).
+
+    Returns
+    -------
+    (key, VarianceDensity)
+        ``key`` passed through so unordered results can be matched.
+    """
+    return key, variance_density_at(car, settings, speeds, keep_trim=keep_trim)
+
+
+#: Trims kept per worker process for :func:`density_chunk` (the setups of a sweep that
+#: differ only in damping, masses or inertia share one).
+TRIM_CACHE_SIZE = 64
+_TRIMS: dict[tuple[object, ...], TrimResult] = {}
+
+
+def _points(items: Sequence[tuple[str, Car]], settings: Settings, speeds: np.ndarray,
+            keep_trim: bool) -> Iterator[tuple[str, VarianceDensity]]:
+    """:func:`density_worker` of each item, one at a time, sharing trims.
+
+    A car whose trim-relevant parameters (:func:`aeroride_cli.model.trim.trim_key`)
+    and speeds equal those of a car already trimmed in this process takes over its
+    suspension travels (:func:`aeroride_cli.model.trim.shared_trim`): the same numbers,
+    bit for bit, without the solve.
+    """
+    from aeroride_cli.model.trim import find_operating_point, shared_trim, trim_key
+
+    speed_id = np.ascontiguousarray(speeds, dtype=np.float64).tobytes()
+    for k, car in items:
+        tk = (trim_key(car), speed_id)
+        known = _TRIMS.get(tk)
+        if known is None:
+            trim = find_operating_point(car, speeds)
+            if len(_TRIMS) >= TRIM_CACHE_SIZE:
+                _TRIMS.pop(next(iter(_TRIMS)))
+            _TRIMS[tk] = trim
+        else:
+            trim = shared_trim(car, known)
+        yield k, variance_density_at(car, settings, speeds, keep_trim=keep_trim, trim=trim)
+
+
+def density_chunk(items: Sequence[tuple[str, Car]], settings: Settings, speeds: np.ndarray,
+                  keep_trim: bool = True) -> list[tuple[str, VarianceDensity]]:
+    """The work of a chunk of points: one task of a parallel sweep (top-level, pure).
+
+    Each point is computed exactly as :func:`density_worker` computes it (trims shared
+    only where they are bit-identical), so the result does not depend on how the
+    points are chunked.
+
+    Parameters
+    ----------
+    items : sequence of (key, Car)
+    settings : Settings
+    speeds : numpy.ndarray
+        [m/s]
+    keep_trim : bool
+        Return the operating points (plots and saved points need them; tables do not,
+        and they are most of the bytes sent back).
+    """
+    return list(_points(items, settings, speeds, keep_trim))
+
+
+@dataclass(frozen=True)
+class PointStats:
+    """How the distinct points of a run were obtained.
+
+    Attributes
+    ----------
+    total : int
+        Distinct points (cars) of the run.
+    computed : int
+        Computed in this run.
+    reused : int
+        Loaded from the point store.
+    """
+
+    total: int
+    computed: int
+    reused: int
+
+
+#: Measured cost of one setup at one analysis speed (trim, modes, integral), used to
+#: size the chunks. [s]
+SPEED_COST = 0.22e-3
+#: Wanted duration of one task (a chunk of setups). [s]
+TASK_SECONDS = 0.5
+#: At least this many tasks per worker, so the workers finish together.
+TASKS_PER_WORKER = 4
+
+
+def chunk_size(n_points: int, n_speeds: int, workers: int) -> int:
+    """Setups per task: about :data:`TASK_SECONDS` of work, and at least
+    :data:`TASKS_PER_WORKER` tasks per worker."""
+    by_cost = math.ceil(TASK_SECONDS / (SPEED_COST * max(n_speeds, 1)))
+    by_balance = math.ceil(n_points / (TASKS_PER_WORKER * max(workers, 1)))
+    return max(1, min(by_cost, by_balance))
+
+
+def _chunks(todo: Sequence[tuple[str, Car]], size: int) -> list[list[tuple[str, Car]]]:
+    return [list(todo[i:i + size]) for i in range(0, len(todo), size)]
+
+
+def _execute(todo: Sequence[tuple[str, Car]], settings: Settings, speeds: np.ndarray,
+             n_jobs: int, backend: str, scheduler: str | None, keep_trim: bool = True
+             ) -> Iterator[tuple[str, VarianceDensity]]:
+    """Run the worker on every point, yielding results as they complete (a chunk's
+    points together, as the chunk returns)."""
+    if not todo:
+        return
+    if backend == "dask":
+        from aeroride_cli.dask_backend import dask_client
+
+        with dask_client(scheduler, n_jobs) as client:
+            from dask.distributed import as_completed
+
+            workers = max(1, len(client.scheduler_info().get("workers", {})))
+            size = chunk_size(len(todo), int(speeds.size), workers)
+            futures = client.map(density_chunk, _chunks(todo, size), settings=settings,
+                                 speeds=speeds, keep_trim=keep_trim, pure=False)
+            for fut in as_completed(futures):
+                yield from fut.result()
+        return
+    if backend != "loky":
+        raise InputError(f"unknown backend {backend!r} (loky or dask)", key="--backend")
+    jobs = effective_jobs(n_jobs, len(todo), int(speeds.size))
+    if jobs == 1:
+        yield from _points(todo, settings, speeds, keep_trim)
+        return
+    from concurrent.futures import FIRST_COMPLETED, wait
+
+    from aeroride_cli.pool import executor
+
+    ex = executor(jobs)
+    size = chunk_size(len(todo), int(speeds.size), jobs)
+    pending = {ex.submit(density_chunk, c, settings, speeds, keep_trim)
+               for c in _chunks(todo, size)}
+    try:
+        while pending:
+            finished, pending = wait(pending, return_when=FIRST_COMPLETED)
+            for fut in finished:
+                yield from fut.result()
+    finally:
+        for fut in pending:
+            fut.cancel()
+
+
+def compute_densities(cars: Sequence[Car], settings: Settings, speeds: np.ndarray, *,
+                      n_jobs: int = 0, backend: str = "loky", scheduler: str | None = None,
+                      store: PointStore | None = None, fresh: bool = False,
+                      on_start: Callable[[int, int], None] | None = None,
+                      on_point: Callable[[], None] | None = None,
+                      keep_trim: bool = True,
+                      ) -> tuple[list[VarianceDensity], PointStats]:
+    """Variance densities of cars at the given speeds, each distinct car once.
+
+    Parameters
+    ----------
+    cars : sequence of Car
+    settings : Settings
+    speeds : numpy.ndarray
+        Analysis speeds of all the tracks. [m/s]
+    n_jobs : int
+        Worker processes: 1 runs in process, -1 all cores, 0 auto (in process for a
+        small sweep, see :data:`AUTO_PARALLEL_SPEEDS`, else all cores). With dask, 0
+        and -1 use all the cluster's workers.
+    backend : {'loky', 'dask'}
+    scheduler : str, optional
+        ``tcp://HOST:PORT`` (dask); None starts an in-process dask cluster.
+    store : PointStore, optional
+        Points found there are loaded; computed points are saved there as they complete.
+    fresh : bool
+        Ignore (and overwrite) saved points.
+    on_start : callable(n_to_compute, n_reused), optional
+    on_point : callable(), optional
+        Called after each computed point is saved (progress).
+    keep_trim : bool
+        Keep the operating points of computed points (plots need them). Always kept
+        with a ``store``: a saved point serves any later run.
+
+    Returns
+    -------
+    densities : list of VarianceDensity
+        Aligned with ``cars``.
+    stats : PointStats
+
+    Raises
+    ------
+    ComputationError
+        When a worker process dies; saved points are kept for a re-run.
+    """
+    speeds = np.asarray(speeds, dtype=np.float64)
+    keys = [point_key(c, settings, speeds) for c in cars]
+    unique: dict[str, Car] = {}
+    for k, c in zip(keys, cars, strict=True):
+        unique.setdefault(k, c)
+    done: dict[str, VarianceDensity] = {}
+    if store is not None and not fresh:
+        for k in unique:
+            vd = store.load(k, speeds)
+            if vd is not None:
+                done[k] = vd
+    reused = len(done)
+    todo = [(k, c) for k, c in unique.items() if k not in done]
+    if on_start is not None:
+        on_start(len(todo), reused)
+    try:
+        keep = keep_trim or store is not None
+        for k, vd in _execute(todo, settings, speeds, n_jobs, backend, scheduler, keep):
+            if store is not None:
+                store.save(k, vd)
+            done[k] = vd
+            if on_point is not None:
+                on_point()
+    except Exception as exc:
+        from joblib.externals.loky.process_executor import TerminatedWorkerError
+
+        if isinstance(exc, TerminatedWorkerError):
+            saved = f"; {len(done)} finished points are saved, re-run to resume" if store else ""
+            raise ComputationError(f"a worker process died ({exc.__class__.__name__})"
+                                   f"{saved}") from None
+        raise
+    return [done[k] for k in keys], PointStats(len(unique), len(todo), reused)

@@ -1,0 +1,162 @@
+"""Cases and runs: variants normalised to a reference car, every distinct car computed
+once over the speeds of all the tracks and integrated for each track afterwards.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from aeroride_cli.analysis import (
+    IndexResult,
+    VarianceDensity,
+    analysis_speeds,
+    index_from_density,
+    normalise,
+)
+from aeroride_cli.errors import InputError
+from aeroride_cli.model.car import Car, Settings, Track
+from aeroride_cli.sweep.engine import PointStats, compute_densities
+from aeroride_cli.sweep.variants import (
+    Variant,
+    build_variant,
+    grid_variants,
+    preset_variants,
+)
+
+__all__ = ["Case", "CaseResult", "SweepRun", "run_cases", "sweep_case"]
+
+@dataclass(frozen=True)
+class Case:
+    """Variants normalised against one reference car.
+
+    Attributes
+    ----------
+    name : str
+        The ``case`` column of a batch ('' for a single sweep).
+    reference : Variant
+        The car every row is normalised to (``pmi_normalised`` = 1 for it).
+    variants : tuple of Variant
+    include_reference : bool
+        Give the reference its own rows (first).
+    """
+
+    name: str
+    reference: Variant
+    variants: tuple[Variant, ...]
+    include_reference: bool = True
+
+
+@dataclass(frozen=True)
+class CaseResult:
+    """The rows of a case.
+
+    Attributes
+    ----------
+    case : Case
+    rows : tuple of (Variant, IndexResult)
+        Per variant (the reference first if included), per track in order; each
+        index normalised to the reference on the same track.
+    densities : tuple of (Variant, VarianceDensity)
+        Per variant (reference first, always), for plots.
+    references : tuple of IndexResult
+        The reference's index on each track, in order (whether or not it has rows): an
+        incomplete one leaves every normalised value of the case on that track None.
+    """
+
+    case: Case
+    rows: tuple[tuple[Variant, IndexResult], ...]
+    densities: tuple[tuple[Variant, VarianceDensity], ...]
+    references: tuple[IndexResult, ...] = ()
+
+
+@dataclass(frozen=True)
+class SweepRun:
+    """The result of :func:`run_cases`."""
+
+    cases: tuple[CaseResult, ...]
+    tracks: tuple[Track, ...]
+    speeds: np.ndarray
+    stats: PointStats
+
+
+def run_cases(cases: Sequence[Case], settings: Settings, tracks: Sequence[Track], *,
+              full_grid: bool = False, **compute: Any) -> SweepRun:
+    """Compute every distinct car of the cases once and integrate it for each track.
+
+    Parameters
+    ----------
+    cases : sequence of Case
+    settings : Settings
+    tracks : sequence of Track
+    full_grid : bool
+        Also the speeds outside the tracks' ranges (for plots over the whole range).
+    **compute
+        Passed to :func:`compute_densities` (``n_jobs``, ``backend``, ``scheduler``,
+        ``store``, ``fresh``, ``on_start``, ``on_point``).
+
+    Returns
+    -------
+    SweepRun
+    """
+    tracks = tuple(tracks)
+    if not tracks:
+        raise InputError("give at least one track", key="--track")
+    speeds = analysis_speeds(settings, tracks, half_step=True, full_grid=full_grid)
+    cars: list[Car] = []
+    for c in cases:
+        cars.append(c.reference.car)
+        cars.extend(v.car for v in c.variants)
+    densities, stats = compute_densities(cars, settings, speeds, **compute)
+    road = settings.road_class
+    out = []
+    pos = 0
+    for c in cases:
+        ref_vd = densities[pos]
+        var_vds = densities[pos + 1:pos + 1 + len(c.variants)]
+        pos += 1 + len(c.variants)
+        ref_idx = [index_from_density(ref_vd, t, road) for t in tracks]
+        rows: list[tuple[Variant, IndexResult]] = []
+        if c.include_reference:
+            rows += [(c.reference, normalise(r, r)) for r in ref_idx]
+        for v, vd in zip(c.variants, var_vds, strict=True):
+            for t, r in zip(tracks, ref_idx, strict=True):
+                rows.append((v, normalise(index_from_density(vd, t, road), r)))
+        dens = ((c.reference, ref_vd), *zip(c.variants, var_vds, strict=True))
+        out.append(CaseResult(c, tuple(rows), tuple(dens), tuple(ref_idx)))
+    return SweepRun(tuple(out), tracks, speeds, stats)
+
+
+def sweep_case(setup: Mapping[str, Any], source: str,
+               params: Sequence[tuple[str, Sequence[float] | None]] = (),
+               preset: str | None = None, name: str = "") -> Case:
+    """The case of one sweep of a setup: its baseline and its variants.
+
+    Parameters
+    ----------
+    setup : mapping
+        The setup mapping in file units (:func:`aeroride_cli.io.setup_to_dict`).
+    source : str
+        The setup file, for messages.
+    params : sequence of (name, values or None)
+        The grid (see :func:`grid_variants`); ignored with ``preset``.
+    preset : str, optional
+        A preset of :data:`PRESETS`.
+    name : str
+        The case name.
+
+    Raises
+    ------
+    InputError
+        For a bad parameter, value or preset (exit status 2).
+    """
+    if preset is not None:
+        base_spec, specs = preset_variants(preset, setup)
+    else:
+        base_spec, specs = grid_variants(setup, params)
+    reference = build_variant(setup, base_spec, source)
+    variants = tuple(build_variant(setup, s, source) for s in specs)
+    return Case(name, reference, variants)

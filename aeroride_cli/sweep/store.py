@@ -1,0 +1,192 @@
+"""Saved points of a sweep: the identity of a point and the store that lets a run resume.
+
+A point (one car's variance density at the analysis speeds) is identified by a hash of
+the SI car, the analysis settings, the speeds and the code of the model
+(:func:`point_key`), so equal cars are computed once. :class:`PointStore` keeps one
+``KEY.npz`` per point, written atomically as the point completes; a re-run with the
+same arguments loads it instead of recomputing it.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import hashlib
+import io
+import os
+import tempfile
+from collections.abc import Mapping
+from functools import lru_cache
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from aeroride_cli import __version__
+from aeroride_cli.analysis import VarianceDensity
+from aeroride_cli.model.car import Car, Settings
+from aeroride_cli.model.trim import TrimResult
+
+__all__ = ["CHECKPOINT_DIR", "PointStore", "density_arrays", "density_from_arrays",
+           "point_key"]
+
+CHECKPOINT_DIR = ".aeroride-sweep"
+"""Directory (inside ``--out``) of the saved points."""
+
+
+@lru_cache(maxsize=1)
+def _code_fingerprint() -> str:
+    """Hash of the version and of the source of the model and analysis modules."""
+    import aeroride_cli.analysis as analysis_mod
+    import aeroride_cli.model as model_pkg
+
+    h = hashlib.sha256(__version__.encode())
+    files = [Path(analysis_mod.__file__)]
+    files += sorted(Path(model_pkg.__file__).parent.glob("*.py"))
+    for f in files:
+        h.update(f.name.encode())
+        try:
+            h.update(f.read_bytes())
+        except OSError:  # pragma: no cover - sources always present
+            pass
+    return h.hexdigest()
+
+
+def point_key(car: Car, settings: Settings, speeds: np.ndarray) -> str:
+    """Identity of a point: a hash of the SI car, the settings, the speeds and the code.
+
+    The road class is left out (densities are per unit ``G_d(n0)``).
+    """
+    h = hashlib.sha256(_code_fingerprint().encode())
+    h.update(repr(car).encode())
+    h.update(repr(dataclasses.replace(settings, road_class=None)).encode())
+    h.update(np.ascontiguousarray(speeds, dtype=np.float64).tobytes())
+    return h.hexdigest()[:40]
+
+
+def _write_atomic(path: Path, data: bytes) -> None:
+    """Write ``data`` to ``path`` through a temporary file and :func:`os.replace`."""
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    try:
+        with os.fdopen(fd, "wb") as fh:
+            fh.write(data)
+            fh.flush()
+            os.fsync(fh.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        try:
+            os.unlink(tmp)
+        except OSError:
+            pass
+        raise
+
+
+def density_arrays(vd: VarianceDensity) -> dict[str, np.ndarray]:
+    out: dict[str, np.ndarray] = {}
+    for f in dataclasses.fields(vd):
+        value = getattr(vd, f.name)
+        if f.name == "trim":
+            for t in dataclasses.fields(value) if value is not None else ():
+                out[f"trim.{t.name}"] = np.asarray(getattr(value, t.name))
+        else:
+            out[f.name] = np.asarray(value)
+    return out
+
+
+def density_from_arrays(arrays: Mapping[str, np.ndarray]) -> VarianceDensity:
+    kw: dict[str, Any] = {}
+    for f in dataclasses.fields(VarianceDensity):
+        if f.name == "trim":
+            kw["trim"] = TrimResult(**{t.name: arrays[f"trim.{t.name}"]
+                                       for t in dataclasses.fields(TrimResult)}
+                                    ) if "trim.speed" in arrays else None
+        else:
+            a = arrays[f.name]
+            kw[f.name] = a.item() if a.ndim == 0 else a
+    return VarianceDensity(**kw)
+
+
+#: Name of the array that holds a point's key inside its file.
+_KEY_ARRAY = "__key__"
+
+
+def _check_density(vd: VarianceDensity, speeds: np.ndarray) -> bool:
+    """``vd`` holds one value (row) per speed of ``speeds``, at exactly those speeds."""
+    n = speeds.shape[0]
+    if vd.speed.shape != speeds.shape or not np.array_equal(vd.speed, speeds):
+        return False
+    if not isinstance(vd.car, str) or not isinstance(vd.step, float):
+        return False
+    for name, a in density_arrays(vd).items():
+        if name in ("car", "step"):
+            continue
+        if a.ndim == 0 or a.shape[0] != n:
+            return False
+    return True
+
+
+class PointStore:
+    """Saved points of a sweep, one ``KEY.npz`` per point in a directory.
+
+    Each file is written atomically (temporary file, then :func:`os.replace`), so a
+    killed run leaves only whole points, and it holds its own key. A saved point is
+    used only when it is a regular file that reads completely, holds the key it is
+    filed under, the same speeds, and one value per speed in every array; anything
+    else (an empty or truncated file, a file copied under another key, an unreadable
+    file, a fifo) is treated as missing: the point is recomputed and saved again.
+    """
+
+    def __init__(self, directory: str | os.PathLike[str]) -> None:
+        self.directory = Path(directory)
+        try:
+            self.directory.mkdir(parents=True, exist_ok=True)
+        except OSError as exc:
+            from aeroride_cli.errors import OutputError
+
+            raise OutputError(f"cannot create {self.directory}: {exc.strerror}") from None
+
+    def path(self, key: str) -> Path:
+        """File of a point."""
+        return self.directory / f"{key}.npz"
+
+    def load(self, key: str, speeds: np.ndarray) -> VarianceDensity | None:
+        """The saved density of a point, or None when it is missing or not trusted.
+
+        Parameters
+        ----------
+        key : str
+            The point's key (:func:`point_key`).
+        speeds : numpy.ndarray
+            The speeds the point must have been computed at. [m/s]
+        """
+        path = self.path(key)
+        try:
+            # A regular file only (is_file follows a link): a fifo or device there is
+            # never opened.
+            if not path.is_file():
+                return None
+            with np.load(path, allow_pickle=False) as npz:
+                arrays = {k: npz[k] for k in npz.files}
+            stored = arrays.get(_KEY_ARRAY)
+            if stored is None or stored.shape != () or str(stored) != key:
+                return None
+            vd = density_from_arrays(arrays)
+            speeds = np.asarray(speeds, dtype=np.float64)
+            if not _check_density(vd, speeds):
+                return None
+        except Exception:  # noqa: BLE001 - any damaged file is a missing point
+            return None
+        return vd
+
+    def save(self, key: str, vd: VarianceDensity) -> None:
+        """Save a point atomically, with its key."""
+        buf = io.BytesIO()
+        arrays = density_arrays(vd)
+        arrays[_KEY_ARRAY] = np.asarray(key)
+        np.savez(buf, **arrays)  # type: ignore[arg-type]
+        try:
+            _write_atomic(self.path(key), buf.getvalue())
+        except OSError as exc:
+            from aeroride_cli.errors import OutputError
+
+            raise OutputError(f"cannot save a sweep point in {self.directory}: "
+                              f"{exc.strerror or exc}") from None

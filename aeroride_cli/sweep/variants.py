@@ -1,0 +1,253 @@
+"""Variants of a sweep: a full-factorial grid, the presets (the paper's Fig. 12 set), and
+each variant applied to the setup and validated like a setup file.
+
+The baseline car goes through the same round trip (setup mapping -> validated SI car),
+so a variant whose values equal the baseline's is the very same car and its normalised
+PMI is exactly 1.
+"""
+
+from __future__ import annotations
+
+import copy
+import itertools
+import math
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from typing import Any
+
+from aeroride_cli.errors import InputError
+from aeroride_cli.model.car import Car
+from aeroride_cli.sweep.parameters import (
+    CM_SCALE,
+    MAX_VALUES,
+    Param,
+    aliases_hint,
+    default_values,
+    param_value,
+    resolve_param,
+    set_param,
+    spec_error,
+)
+from aeroride_cli.units import clean
+
+__all__ = ["PAPER_CM_FACTORS", "PAPER_OFFSET", "PAPER_REAR_RIDE_HEIGHT", "PRESETS",
+           "SOFT_SPRING_FACTOR", "SOFT_STIFF", "STIFF_TYRE_FACTOR", "Variant", "VariantSpec",
+           "apply_changes", "build_variant", "grid_variants", "preset_variants",
+           "soft_stiff_changes"]
+
+@dataclass(frozen=True)
+class VariantSpec:
+    """One variant of a sweep: the changes to the baseline setup and its labels.
+
+    Attributes
+    ----------
+    param : str
+        The ``param`` column: the parameter name, names joined by ``;`` for a grid,
+        ``baseline`` for the unswept car, a preset entry's name.
+    value : float, str or None
+        The ``value`` column: the value in file units for one parameter, else
+        ``name=value`` pairs joined by ``;`` (``rear_gap=4;front_gap=0``).
+    changes : tuple of (Param, float)
+        Applied in order.
+    group : str
+        The plot panel the variant is drawn in.
+    """
+
+    param: str
+    value: float | str | None
+    changes: tuple[tuple[Param, float], ...]
+    group: str
+
+    @property
+    def label(self) -> str:
+        """``param=value`` for messages and legends."""
+        if self.value is None:
+            return self.param
+        if isinstance(self.value, str):
+            return self.value
+        return f"{self.param}={_num(self.value)}"
+
+
+@dataclass(frozen=True)
+class Variant:
+    """A variant with its validated SI car."""
+
+    spec: VariantSpec
+    car: Car
+
+
+def _num(x: float) -> str:
+    return f"{x:.12g}"
+
+
+def _pairs(changes: Sequence[tuple[Param, float]]) -> str:
+    return ";".join(f"{p.name}={_num(v)}" for p, v in changes)
+
+
+def grid_variants(setup: Mapping[str, Any],
+                  params: Sequence[tuple[str, Sequence[float] | None]]
+                  ) -> tuple[VariantSpec, list[VariantSpec]]:
+    """The baseline and the full-factorial grid of the given parameters.
+
+    Parameters
+    ----------
+    setup : mapping
+        The baseline setup mapping (file units).
+    params : sequence of (name, values or None)
+        Values in file units; None picks :func:`default_values`. The first parameter
+        varies slowest.
+
+    Returns
+    -------
+    baseline : VariantSpec
+        ``param='baseline'``; its ``value`` gives the baseline value(s) in the same
+        form as the variants'.
+    variants : list of VariantSpec
+    """
+    if not params:
+        raise spec_error("give at least one --param (or --preset paper)")
+    resolved: list[tuple[Param, list[float]]] = []
+    for name, values in params:
+        p = resolve_param(name, setup)
+        if any(q.name == p.name for q, _ in resolved):
+            raise spec_error(f"--param {p.name!r} given twice")
+        base = param_value(setup, p)
+        vals = list(values) if values is not None else default_values(p, base)
+        if not vals:
+            raise spec_error(f"no values for {p.name}", key="--values")
+        resolved.append((p, vals))
+    size = math.prod(len(v) for _, v in resolved)
+    if size > MAX_VALUES:
+        raise spec_error(f"the grid has {size} variants (at most {MAX_VALUES})",
+                          key="--values")
+    names = ";".join(p.name for p, _ in resolved)
+    single = len(resolved) == 1
+    base_changes = tuple((p, param_value(setup, p)) for p, _ in resolved)
+    baseline = VariantSpec("baseline", base_changes[0][1] if single else _pairs(base_changes),
+                           (), "baseline")
+    variants = []
+    for combo in itertools.product(*(vals for _, vals in resolved)):
+        changes = tuple((p, float(v)) for (p, _), v in zip(resolved, combo, strict=True))
+        value: float | str = changes[0][1] if single else _pairs(changes)
+        variants.append(VariantSpec(names, value, changes, names))
+    return baseline, variants
+
+
+#: Presets of ``--preset``.
+PRESETS = ("paper",)
+
+# The paper's Fig. 12 changes, shared by ``--preset paper`` and ``aeroride paper``
+# (:data:`aeroride_cli.paper.VARIANTS` picks its seven from these).
+
+#: Offset of the ride-height and bump-stop gap variants. [mm]
+PAPER_OFFSET = 2.0
+#: The rear ride height the paper singles out (above 37 mm the diffuser does not
+#: stall). [mm]
+PAPER_REAR_RIDE_HEIGHT = 38.0
+#: ``cm_scale`` values of the paper's centre-of-pressure variants (C_m -2 % and +2 %).
+PAPER_CM_FACTORS = (0.98, 1.02)
+#: Spring-rate factor and tyre-rate factor of the paper's "soft suspension, stiffer
+#: tyre" variant.
+SOFT_SPRING_FACTOR = 0.8
+STIFF_TYRE_FACTOR = 1.2
+#: Name (``param``) of that variant.
+SOFT_STIFF = "soft_suspension_stiff_tyre"
+
+
+def _around(base: float, lower: float, strict: bool) -> list[float]:
+    """Baseline -2 and +2 mm, or +2 and +4 mm when -2 mm would go past ``lower``."""
+    down = clean(base - PAPER_OFFSET)
+    if down > lower or (not strict and down == lower):
+        return [down, clean(base + PAPER_OFFSET)]
+    return [clean(base + PAPER_OFFSET), clean(base + 2 * PAPER_OFFSET)]
+
+
+def soft_stiff_changes(setup: Mapping[str, Any]) -> tuple[tuple[Param, float], ...]:
+    """The changes of the paper's "soft suspension, stiffer tyre" variant: both spring
+    rates times :data:`SOFT_SPRING_FACTOR`, both tyre rates times
+    :data:`STIFF_TYRE_FACTOR` (file units)."""
+    out = []
+    for alias, factor in (("front_spring", SOFT_SPRING_FACTOR),
+                          ("rear_spring", SOFT_SPRING_FACTOR),
+                          ("front_tyre", STIFF_TYRE_FACTOR), ("rear_tyre", STIFF_TYRE_FACTOR)):
+        p = resolve_param(alias, setup)
+        out.append((p, clean(param_value(setup, p) * factor)))
+    return tuple(out)
+
+
+def apply_changes(setup: Mapping[str, Any], changes: Sequence[tuple[Param, float]]
+                  ) -> dict[str, Any]:
+    """A deep copy of a setup mapping with the changes applied in order (file units)."""
+    data = copy.deepcopy(dict(setup))
+    for p, v in changes:
+        set_param(data, p, v)
+    return data
+
+
+def preset_variants(name: str, setup: Mapping[str, Any]
+                    ) -> tuple[VariantSpec, list[VariantSpec]]:
+    """The variants of a preset against the unswept car.
+
+    ``paper`` is the set of the paper's Fig. 12, relative to the car's own values
+    (file units):
+
+    =========================  =============================================
+    group (``param``)          values
+    =========================  =============================================
+    front_ride_height          baseline -2 and +2 mm
+    rear_ride_height           baseline -2 and +2 mm, and 38 mm (the paper's
+                               value above which the diffuser does not stall)
+    front_gap, rear_gap        baseline -2 and +2 mm (+2 and +4 mm from 0)
+    cm_scale                   0.98 and 1.02 (C_m -2 % and +2 %)
+    soft_suspension_stiff_tyre spring rates x 0.8 and tyre rates x 1.2, both axles
+    =========================  =============================================
+
+    Raises
+    ------
+    InputError
+        For an unknown preset.
+    """
+    if name != "paper":
+        raise InputError(f"unknown preset {name!r} (presets: {', '.join(PRESETS)})",
+                         key="--preset")
+
+    def one(alias: str, values: Sequence[float]) -> list[VariantSpec]:
+        p = resolve_param(alias, setup)
+        return [VariantSpec(alias, float(v), ((p, float(v)),), alias) for v in values]
+
+    hf = param_value(setup, resolve_param("front_ride_height", setup))
+    hr = param_value(setup, resolve_param("rear_ride_height", setup))
+    gf = param_value(setup, resolve_param("front_gap", setup))
+    gr = param_value(setup, resolve_param("rear_gap", setup))
+    rear = _around(hr, 0.0, strict=True)
+    if PAPER_REAR_RIDE_HEIGHT != hr and PAPER_REAR_RIDE_HEIGHT not in rear:
+        rear = sorted([*rear, PAPER_REAR_RIDE_HEIGHT])
+    variants = (one("front_ride_height", _around(hf, 0.0, strict=True))
+                + one("rear_ride_height", rear)
+                + one("front_gap", _around(gf, 0.0, strict=False))
+                + one("rear_gap", _around(gr, 0.0, strict=False))
+                + one(CM_SCALE, PAPER_CM_FACTORS))
+    soft = soft_stiff_changes(setup)
+    variants.append(VariantSpec(SOFT_STIFF, _pairs(soft), soft, SOFT_STIFF))
+    return VariantSpec("baseline", None, (), "baseline"), variants
+
+
+def build_variant(setup: Mapping[str, Any], spec: VariantSpec, source: str) -> Variant:
+    """Apply a variant to a copy of the setup and validate it like a setup file.
+
+    Raises
+    ------
+    InputError
+        When a swept value is refused (a negative gap, a non-positive rate...): the
+        message names the setup, the variant and the key path, and lists the aliases.
+    """
+    from aeroride_cli.io import car_from_dict
+
+    data = apply_changes(setup, spec.changes)
+    if not spec.changes:
+        return Variant(spec, car_from_dict(data, source))
+    try:
+        car = car_from_dict(data, f"{source} [{spec.label}]")
+    except InputError as exc:
+        raise InputError(f"bad value: {exc}; {aliases_hint()}", key="--values") from None
+    return Variant(spec, car)
