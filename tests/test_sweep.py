@@ -264,7 +264,7 @@ def test_baseline_normalised_exactly_one_and_outputs(tmp_path: Path) -> None:
         assert x["pmi_normalised"] == 1.0 and x["abi_normalised"] == 1.0
     assert rows[4]["pmi_normalised"] != 1.0
     assert rows[0]["pmi"] == rows[2]["pmi"]
-    from aeroride_cli.cli.sweep import ROAD_HOLDING_COLUMNS, TIME_WEIGHTED_COLUMNS
+    from aeroride_cli.sweep.records import ROAD_HOLDING_COLUMNS, TIME_WEIGHTED_COLUMNS
 
     assert list(rows[0]) == [*sweep_columns(), "grid_dependent", "complete", "coverage",
                              "pmi_partial", "abi_partial", "excluded_speeds_kmh",
@@ -282,7 +282,7 @@ def test_baseline_normalised_exactly_one_and_outputs(tmp_path: Path) -> None:
 
 
 def sweep_columns() -> list[str]:
-    from aeroride_cli.cli.sweep import SWEEP_COLUMNS
+    from aeroride_cli.sweep.records import SWEEP_COLUMNS
 
     return list(SWEEP_COLUMNS)
 
@@ -666,8 +666,8 @@ def test_csv_without_pandas_equals_the_pandas_table(tmp_path: Path) -> None:
     """The sweep/batch CSV writer gives the text pandas' to_csv gives for the same frame,
     with incomplete rows (empty cells for withheld numbers), a grid ('p1;p2' params,
     'p=v;q=w' values) and excluded speeds; a CSV sweep does not import pandas."""
-    from aeroride_cli.cli import sweep as cli_sweep
     from aeroride_cli.report import tables
+    from aeroride_cli.sweep import records as rec
 
     data = setup_to_dict(load_setup(Path(__file__).parent / "data" / "spec_example_car.yaml"))
     path = tmp_path / "car.yaml"
@@ -676,12 +676,13 @@ def test_csv_without_pandas_equals_the_pandas_table(tmp_path: Path) -> None:
     case = sweep.sweep_case(setup_to_dict(car), str(path),
                             [("front_ride_height", [6.0, 7.0]), ("cm_scale", [0.98, 1.0])])
     run = sweep.run_cases([case], SETTINGS, [load_track("circuit1")], n_jobs=1)
-    records = cli_sweep.sweep_records(run)
-    assert any(not r["complete"] for r in records) and any(r["complete"] for r in records)
-    for with_case, cols in ((False, (*cli_sweep.SWEEP_COLUMNS, *cli_sweep.SWEEP_EXTRA_COLUMNS)),
-                            (True, (*cli_sweep.BATCH_COLUMNS, *cli_sweep.SWEEP_EXTRA_COLUMNS))):
-        recs = cli_sweep.sweep_records(run, with_case=with_case)
-        assert cli_sweep._csv(recs, cols) == tables.to_csv(cli_sweep._frame(recs, cols, "csv"))
+    rows = rec.sweep_records(run)
+    assert any(not r["complete"] for r in rows) and any(r["complete"] for r in rows)
+    for with_case, cols in ((False, (*rec.SWEEP_COLUMNS, *rec.SWEEP_EXTRA_COLUMNS)),
+                            (True, (*rec.BATCH_COLUMNS, *rec.SWEEP_EXTRA_COLUMNS))):
+        recs = rec.sweep_records(run, with_case=with_case)
+        assert rec.records_csv(recs, cols) == tables.to_csv(
+            rec.records_frame(recs, cols, "csv"))
     code = ("import sys; from aeroride_cli.cli import main; sys.argv = ['aeroride', 'sweep', "
             "'--param', 'rear_gap=4,8', '-j', '1', '-q', '--format', 'csv', '--speed-step', "
             "'20']\ntry:\n    main()\nexcept SystemExit:\n    pass\n"

@@ -4,7 +4,8 @@
 at its end) and reuses that module's option types, checks and error handling, so
 these commands behave like the others: domain errors become exit statuses (2 bad
 input, 1 computation, 3 ``--fail-above``), heavy modules are imported inside the
-commands. The library work is in :mod:`aeroride_cli.sweep`; see ``docs/sweep.md``.
+commands. The library work is in :mod:`aeroride_cli.sweep` (the table rows, their
+CSV, ranks and exit rules in :mod:`aeroride_cli.sweep.records`); see ``docs/sweep.md``.
 
 This module deliberately does not use ``from __future__ import annotations``: the
 commands are defined inside :func:`register` and Typer reads their annotations.
@@ -18,44 +19,16 @@ from typing import TYPE_CHECKING, Annotated, Any
 
 import typer
 
-from aeroride_cli.errors import AeroRideError, ComputationError, GateError, InputError
-from aeroride_cli.report.roadholding import TIME_WEIGHTED_COLUMNS, record_keys
-from aeroride_cli.units import KMH
+from aeroride_cli.errors import AeroRideError, InputError
 
 if TYPE_CHECKING:
-    import pandas as pd
-
     from aeroride_cli.model.car import Settings, Track
     from aeroride_cli.report.files import OutDir
     from aeroride_cli.sweep import Case, CaseResult, SweepRun
 
-__all__ = ["BATCH_COLUMNS", "SWEEP_COLUMNS", "register", "sweep_records"]
+__all__ = ["BATCH_FILES", "SWEEP_FILES", "parse_param_options", "register"]
 
-
-#: Columns of ``aeroride sweep`` (docs/cli.md), then extra columns.
-SWEEP_COLUMNS: tuple[str, ...] = (
-    "car", "track", "param", "value", "pmi", "pmi_normalised", "abi", "abi_normalised",
-    "unstable_speeds_kmh", "floor_contact_speeds_kmh",
-)
-SWEEP_EXTRA_COLUMNS: tuple[str, ...] = ("grid_dependent", "complete", "coverage", "pmi_partial",
-                                        "abi_partial", "excluded_speeds_kmh",
-                                        "excluded_speeds")
-#: Columns of ``aeroride batch``: the case first.
-BATCH_COLUMNS: tuple[str, ...] = ("case", *SWEEP_COLUMNS)
-#: Road-holding columns of sweep and batch rows (CSV and JSON), then ``rank``.
-ROAD_HOLDING_COLUMNS: tuple[str, ...] = (
-    "cpli_front", "cpli_rear", "cpl_variation_front", "cpl_variation_rear",
-    "ride_height_rms_front", "ride_height_rms_rear", "min_clearance_front",
-    "min_clearance_rear", "min_damping_ratio", "min_damping_speed_kmh",
-    "cpli_front_normalised", "cpli_rear_normalised", "cpl_variation_front_normalised",
-    "cpl_variation_rear_normalised", "ride_height_rms_front_normalised",
-    "ride_height_rms_rear_normalised", "min_clearance_front_normalised",
-    "min_clearance_rear_normalised", "min_damping_ratio_normalised", "rank")
-#: Road-holding columns the table for people shows (CSV and JSON have them all).
-ROAD_HOLDING_TABLE_COLUMNS: tuple[str, ...] = (
-    "cpl_variation_front_normalised", "cpl_variation_rear_normalised",
-    "min_clearance_front", "min_clearance_rear", "min_damping_ratio", "rank")
-
+#: Files of a sweep and of a batch in ``--out``.
 SWEEP_FILES = ("sweep.csv", "sweep.json", "sweep_variance_density.png", "sweep_pmi.png",
                "sweep_aero.png", "sweep_pareto.png")
 BATCH_FILES = ("batch.csv", "batch.json", "batch_pmi.png")
@@ -109,122 +82,6 @@ def parse_param_options(params: Sequence[str], values: Sequence[str]
     return specs
 
 
-def _kmh(v: float) -> float:
-    return float(f"{float(v) * KMH:.12g}")
-
-
-def _ordered_rows(run: "SweepRun", complete_first: bool = True
-                  ) -> list[tuple[str, Any, Any]]:
-    """``(case name, variant, index)`` per row; with ``complete_first`` the rows with an
-    incomplete index after all the complete ones (each group in run order)."""
-    rows = [(cr.case.name, variant, idx) for cr in run.cases for variant, idx in cr.rows]
-    if complete_first:
-        rows.sort(key=lambda r: not r[2].complete)
-    return rows
-
-
-def incomplete_text(idx: Any) -> str:
-    """``"incomplete: floor contact 190-216 km/h; tyre lift 216 km/h"``, or ``""``."""
-    from aeroride_cli.analysis import EXCLUSION_REASONS, excluded_ranges
-
-    if idx.complete:
-        return ""
-    parts = [f"{EXCLUSION_REASONS[r]} {text}"
-             for r, text in excluded_ranges(idx.excluded_speeds, idx.step).items()]
-    return "incomplete: " + "; ".join(parts)
-
-
-def sweep_records(run: "SweepRun", with_case: bool = False, complete_first: bool = True
-                  ) -> list[dict[str, Any]]:
-    """One record per variant and track, keyed by the column names (edge units).
-
-    ``unstable_speeds_kmh`` and ``floor_contact_speeds_kmh`` are lists of speeds
-    [km/h], ``excluded_speeds_kmh`` a list of ``{speed_kmh, reason}``; ``value`` a
-    float, a ``name=value;...`` string or None. A row whose index is incomplete has
-    ``complete`` False, null ``pmi``, ``abi`` and normalised values, the partial
-    integrals, and ``excluded_speeds`` saying why; with ``complete_first`` (the order
-    of every output) such rows come after all the complete ones.
-    """
-    from aeroride_cli.report.tables import excluded_records
-
-    out = []
-    for case, variant, idx in _ordered_rows(run, complete_first):
-        rec: dict[str, Any] = {"case": case} if with_case else {}
-        rec.update({
-            "car": idx.car,
-            "track": idx.track,
-            "param": variant.spec.param,
-            "value": variant.spec.value,
-            "pmi": idx.pmi,
-            "pmi_normalised": idx.pmi_normalised,
-            "abi": idx.abi,
-            "abi_normalised": idx.abi_normalised,
-            "unstable_speeds_kmh": [_kmh(v) for v in idx.unstable_speeds],
-            "floor_contact_speeds_kmh": [_kmh(v) for v in idx.floor_contact_speeds],
-            "grid_dependent": bool(idx.grid_dependent),
-            "complete": bool(idx.complete),
-            "coverage": float(idx.coverage),
-            "pmi_partial": float(idx.pmi_partial),
-            "abi_partial": float(idx.abi_partial),
-            "excluded_speeds_kmh": excluded_records(idx),
-            "excluded_speeds": incomplete_text(idx),
-        })
-        rec.update(record_keys(idx))
-        out.append(rec)
-    return out
-
-
-def rank_records(records: list[dict[str, Any]], rank_by: str, with_case: bool) -> None:
-    """Set every record's ``rank`` (1 = best by ``rank_by`` on its track, within its case
-    for a batch); rows with an incomplete index or an undefined value get None."""
-    from aeroride_cli.report.roadholding import add_ranks
-
-    ranked = [r for r in records if r["complete"]]
-    for r in records:
-        r["rank"] = None
-    add_ranks(ranked, rank_by, ("case", "track") if with_case else ("track",))
-
-
-def _table_columns(columns: Sequence[str], rank_by: str, traced: bool = False
-                   ) -> tuple[str, ...]:
-    """The columns of the table for people: the road-holding ones shortened; of the
-    time-weighted ones only ``pmi_time_weighted_normalised``, when a track has a
-    logged lap (``traced``)."""
-    keep = [c for c in columns if c not in ROAD_HOLDING_COLUMNS
-            and c not in TIME_WEIGHTED_COLUMNS]
-    extra = [*ROAD_HOLDING_TABLE_COLUMNS]
-    if traced:
-        extra.insert(0, "pmi_time_weighted_normalised")
-    if (rank_by in ROAD_HOLDING_COLUMNS or rank_by in TIME_WEIGHTED_COLUMNS) \
-            and rank_by not in extra:
-        extra.insert(0, rank_by)
-    # before the extra columns, so that the reason of an incomplete row stays last
-    at = keep.index(SWEEP_EXTRA_COLUMNS[0]) if SWEEP_EXTRA_COLUMNS[0] in keep else len(keep)
-    return (*keep[:at], *extra, *keep[at:])
-
-
-def check_gates(records: list[dict[str, Any]], gates: Sequence[Any], with_case: bool
-                ) -> None:
-    """Raise GateError naming every row that fails a gate condition (an undefined value
-    fails: an incomplete row cannot pass)."""
-    from aeroride_cli.constraints import failed
-
-    if not gates:
-        return
-    bad = []
-    for r in records:
-        for cond, value in failed(tuple(gates), r):
-            case = f"case {r['case']!r}, " if with_case else ""
-            what = r["param"] if r["value"] is None else (
-                r["value"] if isinstance(r["value"], str)
-                else f"{r['param']}={r['value']:.12g}")
-            shown = "undefined" if value is None else f"{value:.6g}"
-            bad.append(f"{case}{what} on {r['track']!r}: {cond.name} {shown} fails "
-                       f"{cond.text}")
-    if bad:
-        more = f"; and {len(bad) - 20} more" if len(bad) > 20 else ""
-        raise GateError(f"{len(bad)} gate failure(s): {'; '.join(bad[:20])}{more}")
-
 
 def _rank_option(rank_by: str) -> str:
     from aeroride_cli.constraints import rankable
@@ -240,156 +97,6 @@ def _gate_options(gate: Sequence[str] | None) -> list[Any]:
 
     return [parse_condition(g, key="--gate") for g in gate or []]
 
-
-def _speed_text(run: "SweepRun") -> list[tuple[str, str, str]]:
-    """Compact km/h ranges of the unstable, floor-contact and excluded speeds, per row
-    (in the order of :func:`sweep_records`)."""
-    import numpy as np
-
-    from aeroride_cli.analysis import excluded_ranges
-    from aeroride_cli.report.tables import speed_ranges_text
-
-    out = []
-    for _, _, idx in _ordered_rows(run):
-        unst = speed_ranges_text(idx.speed, np.isin(idx.speed, idx.unstable_speeds))
-        floor = speed_ranges_text(idx.speed, np.isin(idx.speed, idx.floor_contact_speeds))
-        excl = ", ".join(t.removesuffix(" km/h") for t in
-                         excluded_ranges(idx.excluded_speeds, idx.step).values())
-        out.append((unst.removesuffix(" km/h"), floor.removesuffix(" km/h"), excl))
-    return out
-
-
-def _value_text(value: Any) -> Any:
-    if isinstance(value, float):
-        return f"{value:.12g}"
-    return "" if value is None else value
-
-
-def _frame(records: list[dict[str, Any]], columns: Sequence[str], form: str,
-           speed_text: list[tuple[str, str, str]] | None = None) -> "pd.DataFrame":
-    """The table for CSV (lists joined by ';') or for people (km/h ranges)."""
-    import pandas as pd
-
-    rows = []
-    for i, rec in enumerate(records):
-        row = dict(rec)
-        row["value"] = _value_text(rec["value"])
-        speeds = {"excluded_speeds_kmh": [e["speed_kmh"] for e in rec["excluded_speeds_kmh"]]}
-        for j, col in enumerate(("unstable_speeds_kmh", "floor_contact_speeds_kmh",
-                                 "excluded_speeds_kmh")):
-            if form == "table" and speed_text is not None:
-                row[col] = speed_text[i][j]
-            else:
-                row[col] = ";".join(f"{v:.12g}" for v in speeds.get(col, rec[col]))
-        # A withheld number (an incomplete index) is an empty cell, whatever the column.
-        row = {k: float("nan") if v is None and k != "rank" else v for k, v in row.items()}
-        rows.append(row)
-    return pd.DataFrame(rows, columns=list(columns))
-
-
-def _csv(records: list[dict[str, Any]], columns: Sequence[str]) -> str:
-    """The CSV table of :func:`_frame` (form ``csv``) written without pandas (it is not
-    imported on this path): the same text as ``tables.to_csv`` of the frame.
-
-    A column of floats (withheld numbers NaN) is written ``%.10g`` with ``-0`` as ``0``
-    and NaN empty; any other cell as text (``True``/``False`` for flags).
-    """
-    import csv
-    import io
-
-    from aeroride_cli.report.tables import CSV_FLOAT_FORMAT
-
-    rows = []
-    for rec in records:
-        row = dict(rec)
-        row["value"] = _value_text(rec["value"])
-        speeds = {"excluded_speeds_kmh": [e["speed_kmh"] for e in rec["excluded_speeds_kmh"]]}
-        for col in ("unstable_speeds_kmh", "floor_contact_speeds_kmh", "excluded_speeds_kmh"):
-            row[col] = ";".join(f"{v:.12g}" for v in speeds.get(col, rec[col]))
-        rows.append([row.get(c) for c in columns])
-
-    def is_float(v: Any) -> bool:
-        return v is None or (isinstance(v, float) and not isinstance(v, bool))
-
-    floats = [all(is_float(r[j]) for r in rows) for j in range(len(columns))]
-
-    def cell(v: Any, as_float: bool) -> str:
-        if v is None or (isinstance(v, float) and math.isnan(v)):
-            return ""
-        if as_float:
-            return CSV_FLOAT_FORMAT % (v + 0.0)
-        return str(v)
-
-    buf = io.StringIO()
-    w = csv.writer(buf, lineterminator="\n")
-    w.writerow(columns)
-    for r in rows:
-        w.writerow([cell(v, f) for v, f in zip(r, floats, strict=True)])
-    return buf.getvalue()
-
-
-def _swept_values(case: "Case", n_params: int) -> list[dict[str, Any]]:
-    """The parameters of a grid and the values used (defaults filled in), in order."""
-    out: list[dict[str, Any]] = []
-    for i in range(n_params):
-        name = ""
-        values: list[float] = []
-        for v in case.variants:
-            p, x = v.spec.changes[i]
-            name = p.name
-            if x not in values:
-                values.append(x)
-        out.append({"name": name, "values": values})
-    return out
-
-
-def _tracks_doc(tracks: Sequence["Track"], files: Sequence[Path]) -> list[dict[str, Any]]:
-    return [{"name": t.name, "file": str(f), "speed_range_kmh": [_kmh(t.speed_min),
-                                                                  _kmh(t.speed_max)],
-             "road_class": t.road_class} for t, f in zip(tracks, files, strict=True)]
-
-
-def _row_name(r: dict[str, Any], with_case: bool) -> str:
-    what = r["param"] if r["value"] is None else (
-        r["value"] if isinstance(r["value"], str) else f"{r['param']}={r['value']:.12g}")
-    case = f"case {r['case']!r}, " if with_case else ""
-    return f"{case}{what} on {r['track']!r}"
-
-
-def _gate(records: list[dict[str, Any]], fail_above: float | None, with_case: bool) -> None:
-    """Raise GateError naming every row whose normalised PMI is above ``fail_above`` or
-    whose index is incomplete (it has no value that could pass)."""
-    if fail_above is None:
-        return
-    bad = []
-    for r in records:
-        if not r["complete"]:
-            bad.append(f"{_row_name(r, with_case)}: {r['excluded_speeds']}")
-        elif (r["pmi_normalised"] is not None and math.isfinite(r["pmi_normalised"])
-              and r["pmi_normalised"] > fail_above):
-            bad.append(f"{_row_name(r, with_case)}: {r['pmi_normalised']:.6g}")
-    if not bad:
-        return
-    listed = "; ".join(bad[:20])
-    more = f"; and {len(bad) - 20} more" if len(bad) > 20 else ""
-    raise GateError(f"{len(bad)} row(s) with a normalised PMI above --fail-above "
-                    f"{fail_above:g} or an incomplete index: {listed}{more}")
-
-
-def _require_complete_references(run: "SweepRun", with_case: bool) -> None:
-    """Exit 1 (after the table is out) when a case's reference car (the baseline) has an
-    incomplete index on a track: its rows there can have no normalised value."""
-    bad = []
-    for cr in run.cases:
-        for ref in cr.references:
-            if not ref.complete:
-                case = f"case {cr.case.name!r}: " if with_case else ""
-                bad.append(f"{case}{ref.car!r} on {ref.track!r} ({incomplete_text(ref)})")
-    if bad:
-        more = f"; and {len(bad) - 10} more" if len(bad) > 10 else ""
-        raise ComputationError(
-            "the baseline has no complete index, so no normalised value can be given: "
-            + "; ".join(bad[:10]) + more)
 
 
 def _count_values(text: str | None) -> int:
@@ -490,42 +197,14 @@ def _execute(cases: Sequence["Case"], settings: "Settings", tracks: Sequence["Tr
     return run
 
 
-def _require_some_pmi(records: list[dict[str, Any]]) -> None:
-    """Exit 1 (after the table is out) when no row has an index: no speed in any
-    track's range was valid."""
-    if records and not any(math.isfinite(r["pmi_partial"]) for r in records):
-        raise ComputationError("no row has a PMI: fewer than two valid speeds in the track "
-                               "range for every setup (see excluded_speeds)")
-
 
 def _warn_rows(records: list[dict[str, Any]]) -> list[str]:
-    """Warn on stderr about the rows' flags, one line per kind; the warnings."""
-    from aeroride_cli.analysis import EXCLUSION_REASONS
+    """Warn on stderr about the rows' flags (:func:`aeroride_cli.sweep.records.
+    row_warnings`), one line per kind; the warnings."""
     from aeroride_cli.cli import common as c
+    from aeroride_cli.sweep.records import row_warnings
 
-    n = len(records)
-    out = []
-    unst = sum(1 for r in records if r["unstable_speeds_kmh"])
-    grid = sum(1 for r in records if r["grid_dependent"])
-    none = sum(1 for r in records if not math.isfinite(r["pmi_partial"]))
-    if unst:
-        out.append(f"{unst} of {n} rows have unstable speeds in the track's range "
-                   "(unstable_speeds_kmh): the index there depends on the speed grid")
-    for code, label in EXCLUSION_REASONS.items():
-        k = sum(1 for r in records if any(e["reason"] == code
-                                          for e in r["excluded_speeds_kmh"]))
-        if k:
-            out.append(f"{k} of {n} rows have {label} ({code}) in the track's range: those "
-                       "speeds are excluded and the rows are incomplete (see excluded_speeds)")
-    incomplete = sum(1 for r in records if not r["complete"])
-    if incomplete:
-        out.append(f"{incomplete} of {n} rows are incomplete (complete false): their pmi, abi "
-                   "and normalised values are null, they are listed last and never rank")
-    if grid:
-        out.append(f"{grid} of {n} rows are grid-dependent (grid_dependent): the PMI (or the "
-                   "baseline's) changes by more than 1 % at half the speed step")
-    if none:
-        out.append(f"{none} of {n} rows have no PMI (fewer than two valid speeds in range)")
+    out = row_warnings(records)
     for w in out:
         c.warn(w)
     return out
@@ -549,13 +228,15 @@ def _emit(fmt: Any, records: list[dict[str, Any]], columns: Sequence[str],
           table_columns: Sequence[str] | None = None) -> None:
     from aeroride_cli.cli import common as c
     from aeroride_cli.report import tables
+    from aeroride_cli.sweep.records import records_csv, records_frame
 
     if fmt is c.OutputFormat.json:
         text = tables.to_json(doc())
     elif fmt is c.OutputFormat.csv:
-        text = _csv(records, columns)
+        text = records_csv(records, columns)
     else:
-        text = tables.to_text(_frame(records, table_columns or columns, "table", speed_text))
+        text = tables.to_text(records_frame(records, table_columns or columns, "table",
+                                            speed_text))
     typer.echo(text, nl=False)
 
 
@@ -638,15 +319,16 @@ def _finish(fmt: Any, run: "SweepRun", records: list[dict[str, Any]], columns: S
     """Print the table of a sweep or batch, then apply its exit rules in order: an
     incomplete reference (1), ``--fail-above`` (3), gate conditions (3), no PMI (1)."""
     from aeroride_cli.cli import common as c
+    from aeroride_cli.sweep import records as rec
 
-    _emit(fmt, records, columns, _speed_text(run), doc,
-          _table_columns(columns, rank_by, any(t.speed_trace for t in tracks)))
+    _emit(fmt, records, columns, rec.speed_text(run), doc,
+          rec.table_columns(columns, rank_by, any(t.speed_trace for t in tracks)))
     if not quiet:
         c.report_written(outdir)
-    _require_complete_references(run, with_case=with_case)
-    _gate(records, fail_above, with_case=with_case)
-    check_gates(records, gates, with_case=with_case)
-    _require_some_pmi(records)
+    rec.check_references(run, with_case=with_case)
+    rec.check_fail_above(records, fail_above, with_case=with_case)
+    rec.check_gates(records, gates, with_case=with_case)
+    rec.check_some_pmi(records)
 
 
 # ---------------------------------------------------------------------------------------
@@ -774,22 +456,22 @@ def register(app: typer.Typer) -> None:
 
         run = _execute([case], settings, tracks, outdir=outdir, jobs=jobs, engine=engine,
                        scheduler=scheduler, quiet=quiet, fresh=fresh)
-        records = sweep_records(run)
-        rank_records(records, rank_by, with_case=False)
-        columns = (*SWEEP_COLUMNS, *SWEEP_EXTRA_COLUMNS, *TIME_WEIGHTED_COLUMNS,
-                   *ROAD_HOLDING_COLUMNS)
-        found += _warn_rows(records)
-
         from aeroride_cli.report import tables
+        from aeroride_cli.sweep import records as rec
+
+        records = rec.sweep_records(run)
+        rec.rank_records(records, rank_by, with_case=False)
+        columns = rec.record_columns(with_case=False)
+        found += _warn_rows(records)
 
         def doc() -> dict[str, Any]:
             return tables.json_safe({
                 "car": car_.name,
                 "setup": str(path),
-                "tracks": _tracks_doc(tracks, track_paths),
+                "tracks": rec.tracks_doc(tracks, track_paths),
                 "settings": tables.settings_dict(settings),
                 "warnings": found,
-                "sweep": {"preset": preset, "params": _swept_values(case, len(specs))},
+                "sweep": {"preset": preset, "params": rec.swept_values(case, len(specs))},
                 "rank_by": rank_by,
                 "gates": [g.text for g in gates],
                 "points": {"total": run.stats.total, "computed": run.stats.computed,
@@ -800,11 +482,12 @@ def register(app: typer.Typer) -> None:
 
         if outdir is not None:
             files: dict[str, bytes | str] = {
-                "sweep.csv": _csv(records, columns),
+                "sweep.csv": rec.records_csv(records, columns),
                 "sweep.json": tables.to_json(doc())}
             if plots:
                 files.update(_sweep_plots(run.cases[0], run,
-                                          sweep_records(run, complete_first=False), settings,
+                                          rec.sweep_records(run, complete_first=False),
+                                          settings,
                                           gate=fail_above))
             _write_set(outdir, files, SWEEP_FILES)
             if report:
@@ -878,20 +561,20 @@ def register(app: typer.Typer) -> None:
 
         run = _execute(cases, settings, tracks, outdir=outdir, jobs=jobs, engine=engine,
                        scheduler=scheduler, quiet=quiet, fresh=fresh)
-        records = sweep_records(run, with_case=True)
-        rank_records(records, rank_by, with_case=True)
-        columns = (*BATCH_COLUMNS, *SWEEP_EXTRA_COLUMNS, *TIME_WEIGHTED_COLUMNS,
-                   *ROAD_HOLDING_COLUMNS)
-        found += _warn_rows(records)
-
         from aeroride_cli.report import tables
+        from aeroride_cli.sweep import records as rec
+
+        records = rec.sweep_records(run, with_case=True)
+        rec.rank_records(records, rank_by, with_case=True)
+        columns = rec.record_columns(with_case=True)
+        found += _warn_rows(records)
 
         def doc() -> dict[str, Any]:
             return tables.json_safe({
                 "manifest": str(m.path),
                 "cars": [{"label": lab, "setup": str(p)} for lab, p in m.cars],
                 "baseline": str(m.baseline) if m.baseline is not None else None,
-                "tracks": _tracks_doc(tracks, m.tracks),
+                "tracks": rec.tracks_doc(tracks, m.tracks),
                 "settings": tables.settings_dict(settings),
                 "warnings": found,
                 "fail_above": gate,
@@ -907,11 +590,11 @@ def register(app: typer.Typer) -> None:
             from aeroride_cli.report.plots import figure_png
 
             files: dict[str, bytes | str] = {
-                "batch.csv": _csv(records, columns),
+                "batch.csv": rec.records_csv(records, columns),
                 "batch.json": tables.to_json(doc())}
             if plots:
                 files["batch_pmi.png"] = figure_png(_pmi_chart(
-                    sweep_records(run, with_case=True, complete_first=False), tracks, True,
+                    rec.sweep_records(run, with_case=True, complete_first=False), tracks, True,
                     f"Normalised PMI - {m.path.name}", gate=gate))
             _write_set(outdir, files, BATCH_FILES)
             if report:
