@@ -108,3 +108,28 @@ def test_tables_and_plots_of_a_model_car(tmp_path: Path) -> None:
     assert len(mt) == 4 * trim.speed.size
     assert plots.eigenvalue_plot(m).get_xlabel().startswith("Re")
     assert all(math.isfinite(x) for x in mt["frequency_hz"])
+
+
+def test_atomic_write_bytes_replaces_whole_or_not_at_all(tmp_path: Path,
+                                                         monkeypatch: pytest.MonkeyPatch) -> None:
+    """The one atomic writer of the package: the new file is complete with the mode
+    asked for (0644, or owner-only with mode=None as the sweep's point store writes);
+    a failing rename leaves the old file and no temporary file."""
+    import stat
+
+    target = tmp_path / "x.bin"
+    files.atomic_write_bytes(target, b"first")
+    assert target.read_bytes() == b"first"
+    assert stat.S_IMODE(target.stat().st_mode) == 0o644
+    private = tmp_path / "p.npz"
+    files.atomic_write_bytes(private, b"point", mode=None, sync_dir=True)
+    assert stat.S_IMODE(private.stat().st_mode) == 0o600
+
+    def full(*args: object, **kwargs: object) -> None:
+        raise OSError(errno.ENOSPC, "No space left on device")
+
+    monkeypatch.setattr(os, "replace", full)
+    with pytest.raises(OSError):
+        files.atomic_write_bytes(target, b"second")
+    assert target.read_bytes() == b"first"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["p.npz", "x.bin"]

@@ -40,8 +40,9 @@ from typing import Any
 
 from aeroride_cli.errors import OutputError
 
-__all__ = ["RECORD_NAME", "STAGE_PREFIX", "OutDir", "commit_set", "prepare_out_dir",
-           "recover", "written_by_aeroride", "write_atomic", "write_all_atomic"]
+__all__ = ["RECORD_NAME", "STAGE_PREFIX", "OutDir", "atomic_write_bytes", "commit_set",
+           "prepare_out_dir", "recover", "stage_bytes", "written_by_aeroride", "write_atomic",
+           "write_all_atomic"]
 
 #: Prefix of the staging directories of :func:`commit_set` (``.aeroride-stage-PID-``).
 STAGE_PREFIX = ".aeroride-stage-"
@@ -94,8 +95,20 @@ def _check_not_input(path: Path, inputs: Iterable[str | os.PathLike[str]]) -> No
                               "(choose another --out directory)")
 
 
-def _stage(target: Path, payload: bytes) -> str:
-    """Write ``payload`` to a synced temporary file next to ``target``; its name."""
+def stage_bytes(target: Path, payload: bytes, mode: int | None = 0o644) -> str:
+    """Write ``payload`` to a synced temporary file next to ``target``; its name.
+
+    The first half of every atomic write of the package (:func:`atomic_write_bytes`,
+    :func:`write_all_atomic`): the temporary file ``.NAME.XXXXXXXX.tmp`` is created in
+    the target's directory, written, flushed and synced to the disk, and given ``mode``
+    (None keeps the owner-only mode it is created with); on any failure it is removed
+    and the error raised.
+
+    Raises
+    ------
+    OSError
+        When the file cannot be created or written (nothing is left behind).
+    """
     fd, tmp_name = tempfile.mkstemp(dir=target.parent, prefix=f".{target.name}.",
                                     suffix=".tmp")
     try:
@@ -103,11 +116,49 @@ def _stage(target: Path, payload: bytes) -> str:
             fh.write(payload)
             fh.flush()
             os.fsync(fh.fileno())
-        os.chmod(tmp_name, 0o644)
+        if mode is not None:
+            os.chmod(tmp_name, mode)
     except BaseException:
         _unlink(tmp_name)
         raise
     return tmp_name
+
+
+def atomic_write_bytes(path: Path, payload: bytes, mode: int | None = 0o644,
+                       sync_dir: bool = False) -> None:
+    """Write ``payload`` to ``path`` atomically: a synced temporary file
+    (:func:`stage_bytes`) moved over ``path`` with :func:`os.replace`.
+
+    A reader sees the old file or the new one, never half of one; on any failure the
+    temporary file is removed and ``path`` is as it was.
+
+    Parameters
+    ----------
+    path : Path
+        Target file; its directory must exist.
+    payload : bytes
+    mode : int or None
+        Permissions of the new file; None keeps the owner-only mode of a temporary
+        file.
+    sync_dir : bool
+        Also sync the directory before and after the rename (the rename itself is then
+        durable).
+
+    Raises
+    ------
+    OSError
+        Unchanged from the file system (callers word it for people).
+    """
+    tmp = stage_bytes(path, payload, mode)
+    try:
+        if sync_dir:
+            _fsync_dir(path.parent)
+        os.replace(tmp, path)
+    except BaseException:
+        _unlink(tmp)
+        raise
+    if sync_dir:
+        _fsync_dir(path.parent)
 
 
 def _unlink(name: str) -> None:
@@ -192,7 +243,7 @@ def write_all_atomic(files: Mapping[str | os.PathLike[str], bytes | str],
     try:
         for target, data in zip(targets, files.values(), strict=True):
             try:
-                staged.append((_stage(target, _payload(data)), target))
+                staged.append((stage_bytes(target, _payload(data)), target))
             except OSError as exc:
                 raise OutputError(f"cannot write {target}: {_describe(exc)}; no file was "
                                   "changed") from None
@@ -268,12 +319,7 @@ def written_by_aeroride(directory: str | os.PathLike[str], name: str) -> bool:
 def _write_record(directory: Path, record: dict[str, str]) -> None:
     text = json.dumps({"written_by": "aeroride", "files": dict(sorted(record.items()))},
                       indent=1) + "\n"
-    tmp = _stage(directory / RECORD_NAME, text.encode("utf-8"))
-    try:
-        os.replace(tmp, directory / RECORD_NAME)
-    except BaseException:
-        _unlink(tmp)
-        raise
+    atomic_write_bytes(directory / RECORD_NAME, text.encode("utf-8"))
 
 
 def _apply(directory: Path, stage: Path, commit: Mapping[str, Any]) -> list[Path]:
@@ -436,11 +482,8 @@ def commit_set(directory: str | os.PathLike[str], files: Mapping[str, bytes | st
             digests[name] = hashlib.sha256(payload).hexdigest()
         commit = {"files": digests, "remove": remove, "record": bool(member_names)}
         try:
-            _write_synced(stage / f".{COMMIT_NAME}.tmp",
-                          json.dumps(commit, indent=1).encode("utf-8"))
-            _fsync_dir(stage)
-            os.replace(stage / f".{COMMIT_NAME}.tmp", stage / COMMIT_NAME)
-            _fsync_dir(stage)
+            atomic_write_bytes(stage / COMMIT_NAME, json.dumps(commit, indent=1).encode("utf-8"),
+                               sync_dir=True)
         except OSError as exc:
             first = d / next(iter(files), "")
             raise OutputError(f"cannot write {first}: {_describe(exc)}; no file was "

@@ -13,7 +13,6 @@ import dataclasses
 import hashlib
 import io
 import os
-import tempfile
 from collections.abc import Mapping
 from functools import lru_cache
 from pathlib import Path
@@ -25,6 +24,7 @@ from aeroride_cli import __version__
 from aeroride_cli.analysis import VarianceDensity
 from aeroride_cli.model.car import Car, Settings
 from aeroride_cli.model.trim import TrimResult
+from aeroride_cli.report.files import atomic_write_bytes
 
 __all__ = ["CHECKPOINT_DIR", "PointStore", "density_arrays", "density_from_arrays",
            "point_key"]
@@ -61,23 +61,6 @@ def point_key(car: Car, settings: Settings, speeds: np.ndarray) -> str:
     h.update(repr(dataclasses.replace(settings, road_class=None)).encode())
     h.update(np.ascontiguousarray(speeds, dtype=np.float64).tobytes())
     return h.hexdigest()[:40]
-
-
-def _write_atomic(path: Path, data: bytes) -> None:
-    """Write ``data`` to ``path`` through a temporary file and :func:`os.replace`."""
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "wb") as fh:
-            fh.write(data)
-            fh.flush()
-            os.fsync(fh.fileno())
-        os.replace(tmp, path)
-    except BaseException:
-        try:
-            os.unlink(tmp)
-        except OSError:
-            pass
-        raise
 
 
 def density_arrays(vd: VarianceDensity) -> dict[str, np.ndarray]:
@@ -184,7 +167,8 @@ class PointStore:
         arrays[_KEY_ARRAY] = np.asarray(key)
         np.savez(buf, **arrays)  # type: ignore[arg-type]
         try:
-            _write_atomic(self.path(key), buf.getvalue())
+            # owner-only permissions, as the store has always written its points
+            atomic_write_bytes(self.path(key), buf.getvalue(), mode=None)
         except OSError as exc:
             from aeroride_cli.errors import OutputError
 
