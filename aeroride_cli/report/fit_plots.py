@@ -21,6 +21,7 @@ from matplotlib.axes import Axes  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
 
 from aeroride_cli.fit import evaluate_map  # noqa: E402
+from aeroride_cli.report.plots import light_grid, target_axes  # noqa: E402
 
 if TYPE_CHECKING:
     from aeroride_cli.fit import AeroFit, BumpStopFit
@@ -31,12 +32,6 @@ __all__ = ["aero_fit_figure", "aero_fit_plot", "aero_residual_plot", "bump_stop_
 _LABELS = {"cz": "$C_z$", "cm": "$C_m$", "ab": "aerobalance"}
 #: Most front ride heights drawn as separate lines (evenly chosen when there are more).
 MAX_LINES = 8
-
-
-def _new_axes(ax: Axes | None) -> Axes:
-    if ax is not None:
-        return ax
-    return Figure(figsize=(6.0, 4.5), layout="constrained").add_subplot()
 
 
 def _fitted(fit: AeroFit, name: str, hf: np.ndarray, hr: np.ndarray) -> np.ndarray:
@@ -53,7 +48,7 @@ def _fitted(fit: AeroFit, name: str, hf: np.ndarray, hr: np.ndarray) -> np.ndarr
 def aero_fit_plot(fit: AeroFit, name: str = "cz", ax: Axes | None = None) -> Axes:
     """A coefficient against the rear ride height: measured (solid, markers) and fitted
     (dashed), one colour per front ride height of the table (paper Fig. 2)."""
-    ax = _new_axes(ax)
+    ax = target_axes(ax, (6.0, 4.5))
     fronts = np.unique(fit.hf)
     if fronts.size > MAX_LINES:
         fronts = fronts[np.unique(np.linspace(0, fronts.size - 1, MAX_LINES).round().astype(int))]
@@ -73,13 +68,13 @@ def aero_fit_plot(fit: AeroFit, name: str = "cz", ax: Axes | None = None) -> Axe
     ax.set_xlabel("rear ride height [mm]")
     ax.set_ylabel(_LABELS[name])
     ax.legend(title="front ride height", fontsize=7, title_fontsize=7)
-    ax.grid(True, alpha=0.3)
+    light_grid(ax)
     return ax
 
 
 def aero_residual_plot(fit: AeroFit, name: str = "cz", ax: Axes | None = None) -> Axes:
     """The fit's signed point error ``100 (C_fit - C) / |C|`` [%] over the ride heights."""
-    ax = _new_axes(ax)
+    ax = target_axes(ax, (6.0, 4.5))
     with np.errstate(divide="ignore", invalid="ignore"):
         e = 100.0 * (fit.fitted[name] - fit.measured[name]) / np.abs(fit.measured[name])
     lim = float(np.nanmax(np.abs(e))) if np.any(np.isfinite(e)) else 1.0
@@ -107,7 +102,7 @@ def aero_fit_figure(fit: AeroFit) -> Figure:
 
 def bump_stop_force_plot(fit: BumpStopFit, ax: Axes | None = None) -> Axes:
     """Measured and fitted bump-stop force against compression (paper Fig. 3)."""
-    ax = _new_axes(ax)
+    ax = target_axes(ax, (6.0, 4.5))
     x = np.linspace(0.0, fit.range_mm[1], 200)
     ax.plot(fit.x, fit.force, "o", ms=4, label="measured")
     ax.plot(x, fit.force_at(x), "--", label="fit a1 x + ... + a4 x^4")
@@ -116,13 +111,13 @@ def bump_stop_force_plot(fit: BumpStopFit, ax: Axes | None = None) -> Axes:
     ax.set_title(f"force: max error {fit.error.max_pct:.2f} %, rms {fit.error.rms_pct:.2f} % "
                  "of full scale", fontsize=9)
     ax.legend(fontsize=8)
-    ax.grid(True, alpha=0.3)
+    light_grid(ax)
     return ax
 
 
 def bump_stop_rate_plot(fit: BumpStopFit, ax: Axes | None = None) -> Axes:
     """Fitted rate ``dF/dx`` and the measured points' difference quotients."""
-    ax = _new_axes(ax)
+    ax = target_axes(ax, (6.0, 4.5))
     x = np.linspace(0.0, fit.range_mm[1], 200)
     order = np.argsort(fit.x)
     xs, fs = fit.x[order], fit.force[order]
@@ -133,7 +128,7 @@ def bump_stop_rate_plot(fit: BumpStopFit, ax: Axes | None = None) -> Axes:
     ax.set_xlabel("compression [mm]")
     ax.set_ylabel("rate [N/mm]")
     ax.legend(fontsize=8)
-    ax.grid(True, alpha=0.3)
+    light_grid(ax)
     return ax
 
 

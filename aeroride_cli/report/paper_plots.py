@@ -152,7 +152,7 @@ def sensitivity_figure(run: PaperRun) -> Figure:
         if np.isfinite(top) and top > 0 and np.isfinite(low):
             ax.set_ylim(0.3 * low, 2.0 * top)
             plots.mark_clip(ax, drawn, 2.0 * top, 0.3 * low)
-        ax.grid(True, alpha=0.3)
+        plots.light_grid(ax)
         ax.legend(fontsize="small", loc="upper left")
     for ax in axes[1]:
         ax.set_xlabel(_SPEED)
@@ -192,7 +192,7 @@ def aero_sensitivity_figure(run: PaperRun) -> Figure:
                 ax.set_ylabel(ylabel)
             if i == 2:
                 ax.set_xlabel(_SPEED)
-            ax.grid(True, alpha=0.3)
+            plots.light_grid(ax)
     fig.suptitle(f"Aerodynamic coefficients at trim - {run.car.name}")
     return fig
 

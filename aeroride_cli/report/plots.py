@@ -29,7 +29,7 @@ from __future__ import annotations
 
 import io
 from collections.abc import Sequence
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, Literal
 
 import matplotlib
 
@@ -112,11 +112,17 @@ def speed_cmap() -> Colormap:
     return LinearSegmentedColormap.from_list("speed", base(np.linspace(0.0, 0.95, 256)))
 
 
-def target_axes(ax: Axes | None, figsize: tuple[float, float] = (7.0, 4.0)) -> Axes:
-    """``ax``, or the axes of a new figure of ``figsize`` [in] when None."""
+def target_axes(ax: Axes | None, figsize: tuple[float, float] = (7.0, 4.0),
+                layout: Literal["constrained", "compressed", "tight"] | None = "constrained"
+                ) -> Axes:
+    """``ax``, or the axes of a new figure of ``figsize`` [in] when None.
+
+    The one helper of every ``*_plot(result, ax=None)`` of the package; ``layout`` is
+    the new figure's matplotlib layout engine (None: matplotlib's default, no engine).
+    """
     if ax is not None:
         return ax
-    fig = Figure(figsize=figsize, layout="constrained")
+    fig = Figure(figsize=figsize, layout=layout)
     return fig.add_subplot()
 
 
@@ -124,6 +130,12 @@ def style_axes(ax: Axes) -> None:
     """The house style of every plot: major and light minor grid lines."""
     ax.grid(True, which="major", alpha=0.35)
     ax.grid(True, which="minor", alpha=0.12)
+
+
+def light_grid(ax: Axes) -> None:
+    """The light grid (major lines only) of the sweep, road-holding, fit, simulation,
+    lap-trace and paper plots."""
+    ax.grid(True, alpha=0.3)
 
 
 def _runs(mask: np.ndarray) -> list[tuple[int, int]]:

@@ -23,6 +23,7 @@ matplotlib.use("Agg")
 import numpy as np  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
 
+from aeroride_cli.report.plots import light_grid, target_axes  # noqa: E402
 from aeroride_cli.units import KMH  # noqa: E402
 
 if TYPE_CHECKING:
@@ -39,12 +40,6 @@ def _key_label(key: str) -> str:
             "km/h" if key.endswith("_kmh") else "")
     text = key.replace("_", " ")
     return f"{text} [{unit}]" if unit else text
-
-
-def _axes(ax: Axes | None) -> Axes:
-    if ax is not None:
-        return ax
-    return Figure(figsize=(7.5, 3.2), layout="constrained").subplots()
 
 
 def _mark_range(ax: Axes, index: IndexResult) -> None:
@@ -74,7 +69,7 @@ def road_holding_density_plot(vd: VarianceDensity, index: IndexResult, quantity:
     """
     from aeroride_cli.model.road import road_class_gd0
 
-    ax = _axes(ax)
+    ax = target_axes(ax, (7.5, 3.2))
     gd0 = road_class_gd0(index.road_class)
 
     def curves(d: VarianceDensity) -> list[tuple[str, np.ndarray]]:
@@ -171,7 +166,7 @@ def pareto_plot(records: Sequence[Mapping[str, Any]], track: str, x_key: str,
     setups with excluded speeds are drawn apart as grey crosses at their partial values
     (or counted in the legend when they have none).
     """
-    ax = _axes(ax)
+    ax = target_axes(ax, (7.5, 3.2))
     rows = [r for r in records if r.get("track") == track]
     complete, apart = [], []
     for r in rows:
@@ -203,7 +198,7 @@ def pareto_plot(records: Sequence[Mapping[str, Any]], track: str, x_key: str,
     ax.set_xlabel(_key_label(x_key))
     ax.set_ylabel(_key_label(y_key))
     ax.set_title(track, fontsize="medium")
-    ax.grid(True, alpha=0.3)
+    light_grid(ax)
     ax.legend(fontsize="small", loc="best")
     return ax
 
@@ -254,7 +249,7 @@ def objective_figure(history: Sequence[Mapping[str, Any]], objective: str, x_key
     ax.set_yscale("log")
     ax.set_xlabel(_key_label(x_key))
     ax.set_ylabel(f"objective: {objective} (normalised, mean over tracks) [-]")
-    ax.grid(True, alpha=0.3)
+    light_grid(ax)
     ax.legend(fontsize="small", loc="best")
     fig.suptitle(title or "Optimiser evaluations")
     return fig

@@ -152,25 +152,17 @@ def time_history_table(result: SimulationResult) -> pd.DataFrame:
 # plots
 
 
-def _axes(ax: Axes | None) -> Axes:
-    if ax is not None:
-        return ax
-    from matplotlib.figure import Figure
-
-    return Figure(figsize=(7.0, 3.0)).add_subplot()
-
-
 def time_history_plot(result: SimulationResult, output: str, ax: Axes | None = None) -> Axes:
     """One output against time: nonlinear (solid) and the linear model (dashed)."""
-    import aeroride_cli.report.plots  # noqa: F401  (selects the Agg backend)
+    from aeroride_cli.report import plots  # (selects the Agg backend)
 
-    ax = _axes(ax)
+    ax = plots.target_axes(ax, (7.0, 3.0), layout=None)
     i = result.outputs.index(output)
     unit, f, _ = _edge(output)
     ax.plot(result.time, result.history[:, i] * f, lw=0.7, label="nonlinear")
     ax.plot(result.time, result.linear_history[:, i] * f, lw=0.7, ls="--", label="linear")
     ax.set_ylabel(f"{output.replace('_', ' ')} [{unit}]")
-    ax.grid(True, alpha=0.3)
+    plots.light_grid(ax)
     return ax
 
 
@@ -198,7 +190,9 @@ def cumulative_variance_plot(result: SimulationResult, output: str, ax: Axes | N
                              ) -> Axes:
     """Variance of an output accumulated over the road lines up to each frequency:
     nonlinear record, linear model on the same road, and the band prediction (line)."""
-    ax = _axes(ax)
+    from aeroride_cli.report import plots
+
+    ax = plots.target_axes(ax, (7.0, 3.0), layout=None)
     i = result.outputs.index(output)
     unit, f, _ = _edge(output)
     fr = result.road.frequency

@@ -32,7 +32,7 @@ from matplotlib.axes import Axes  # noqa: E402
 from matplotlib.colors import Colormap  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
 
-from aeroride_cli.report.plots import fit_log_axis, mark_clip  # noqa: E402
+from aeroride_cli.report.plots import fit_log_axis, light_grid, mark_clip  # noqa: E402
 from aeroride_cli.units import KMH  # noqa: E402
 
 if TYPE_CHECKING:
@@ -178,10 +178,6 @@ def _mark_tracks(ax: Axes, tracks: Sequence[Track]) -> None:
         ax.axvline(hi, color=colour, lw=0.9, ls=":", label=f"{t.name}: {lo:g}-{hi:g} km/h")
 
 
-def _style(ax: Axes) -> None:
-    ax.grid(True, alpha=0.3)
-
-
 def _family(ax: Axes, curves: Sequence[tuple[np.ndarray, np.ndarray]],
             labels: Sequence[str]) -> None:
     """Draw curves in sweep colours: lines with labels for a few, one collection for many."""
@@ -269,7 +265,7 @@ def sweep_variance_density_figure(result: CaseResult, tracks: Sequence[Track],
             mark_clip(ax, ys, 1.1 * top)
         else:
             ax.set_ylim(bottom=0.0)
-        _style(ax)
+        light_grid(ax)
         _legend_or_colourbar(ax, group, members)
     for ax in axes.ravel()[len(groups):]:
         ax.set_visible(False)
@@ -309,7 +305,7 @@ def sweep_aero_figure(result: CaseResult) -> Figure:
                 ax.set_ylabel(ylabel)
             if i == 2:
                 ax.set_xlabel(_SPEED)
-            _style(ax)
+            light_grid(ax)
     fig.suptitle(f"Aerodynamic coefficients at trim - {ref_vd.car}")
     return fig
 
@@ -381,7 +377,7 @@ def sweep_pmi_figure(labels: Sequence[str], tracks: Sequence[str],
         mark_gate(ax)
         ax.set_xlabel(with_unit(xlabel) if xlabel else xlabel)
         ax.set_ylabel("PMI / PMI baseline [-]")
-        ax.grid(True, alpha=0.3)
+        light_grid(ax)
         ax.legend(fontsize="small")
         ax.set_title(title or "Normalised pitch moment index", fontsize="medium")
         return fig

@@ -18,6 +18,7 @@ import numpy as np  # noqa: E402
 from matplotlib.axes import Axes  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
 
+from aeroride_cli.report.plots import light_grid, target_axes  # noqa: E402
 from aeroride_cli.units import KMH  # noqa: E402
 
 if TYPE_CHECKING:
@@ -32,8 +33,7 @@ def time_at_speed_plot(result: IndexResult, weights: TimeWeighted, output: str =
     """Variance density of ``output`` (``pitch_moment`` or ``aerobalance``) over the
     track's range, with the lap's time-at-speed histogram under it. Returns the
     density axes."""
-    if ax is None:
-        ax = Figure(figsize=(7.0, 4.5), layout="constrained").add_subplot()
+    ax = target_axes(ax, (7.0, 4.5))
     hist = ax.twinx()
     step = float(np.min(np.diff(weights.speed))) if weights.speed.size > 1 else 1.0
     hist.bar(weights.speed * KMH, 100 * weights.fraction, width=0.9 * step * KMH,
@@ -53,7 +53,7 @@ def time_at_speed_plot(result: IndexResult, weights: TimeWeighted, output: str =
         ax.axhline(tw, color="C3", ls="--", lw=1.0, label=f"time-weighted {tw:.4g}")
     ax.set_xlabel("speed [km/h]")
     ax.set_ylabel(label)
-    ax.grid(True, alpha=0.3)
+    light_grid(ax)
     lines, labels = ax.get_legend_handles_labels()
     bars, blabels = hist.get_legend_handles_labels()
     ax.legend(lines + bars, labels + blabels, fontsize=8, loc="upper left")
