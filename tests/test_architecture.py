@@ -188,3 +188,39 @@ def test_no_module_uses_another_modules_private_names(graph: dict[str, Module]) 
     shares is public (no leading underscore) and documented."""
     bad = [f"{m.name}:{p}" for m in graph.values() for p in m.private]
     assert bad == []
+
+
+#: The modules of the sweep package, lowest first: each imports (at run time) only
+#: modules before it (docs/architecture.md, "sweep/").
+SWEEP_ORDER = ("parameters", "variants", "store", "engine", "runs", "manifests", "records")
+
+
+def test_sweep_package_modules_import_only_downwards(graph: dict[str, Module]) -> None:
+    """One job per module of ``aeroride_cli.sweep``, layered: parameters <- variants,
+    store <- engine <- runs <- manifests, records on top; no module imports the package
+    itself (its ``__init__`` re-exports them all). Every module of the package is in the
+    list."""
+    prefix = f"{PACKAGE}.sweep"
+    found = {m.removeprefix(prefix + ".") for m in graph if m.startswith(prefix + ".")}
+    assert found == set(SWEEP_ORDER)
+    bad = []
+    for i, name in enumerate(SWEEP_ORDER):
+        mod = graph[f"{prefix}.{name}"]
+        for t in _internal(graph, mod, runtime=True):
+            if t == prefix or (t.startswith(prefix + ".")
+                               and t.removeprefix(prefix + ".") not in SWEEP_ORDER[:i]):
+                bad.append(f"{mod.name} -> {t}")
+    assert bad == []
+
+
+def test_sweep_workers_are_top_level_functions_of_the_engine() -> None:
+    """joblib, loky and dask send the workers by reference (module path and name): they
+    must be module-level functions of ``aeroride_cli.sweep.engine`` that pickle as such."""
+    import pickle
+
+    from aeroride_cli.sweep import engine
+
+    for fn in (engine.density_chunk, engine.density_worker):
+        assert fn.__module__ == f"{PACKAGE}.sweep.engine"
+        assert fn.__qualname__ == fn.__name__
+        assert pickle.loads(pickle.dumps(fn)) is fn
