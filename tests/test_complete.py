@@ -353,7 +353,7 @@ def test_paper_json_has_sanity_warnings(tmp_path: Path) -> None:
 
 def test_sweep_chart_labels_incomplete_rows() -> None:
     """The normalised-PMI chart has no bar for an incomplete row and says so."""
-    from aeroride_cli.cli.sweep import _pmi_chart
+    from aeroride_cli.report.sweep_plots import records_pmi_figure
 
     rows = [{"param": "baseline", "value": None, "track": "c1", "pmi_normalised": 1.0,
              "complete": True},
@@ -361,7 +361,7 @@ def test_sweep_chart_labels_incomplete_rows() -> None:
              "complete": False},
             {"param": "front_gap", "value": 4.0, "track": "c1", "pmi_normalised": 0.9,
              "complete": True}]
-    fig = _pmi_chart(rows, [Track("c1", 10.0, 20.0)], False, "t")
+    fig = records_pmi_figure(rows, [Track("c1", 10.0, 20.0)], False, "t")
     ax = fig.axes[0]
     labels = [t.get_text() for t in ax.get_xticklabels()]
     assert [lab.endswith("(incomplete)") for lab in labels] == [False, True, False]

@@ -240,44 +240,6 @@ def _emit(fmt: Any, records: list[dict[str, Any]], columns: Sequence[str],
     typer.echo(text, nl=False)
 
 
-def _pmi_chart(records: list[dict[str, Any]], tracks: Sequence["Track"], with_case: bool,
-               title: str, gate: float | None = None) -> Any:
-    from aeroride_cli.report.sweep_plots import sweep_pmi_figure, variant_label
-
-    labels: list[str] = []
-    values: dict[str, dict[str, float | None]] = {}
-    grid_dep: dict[str, dict[str, bool]] = {}
-    incomplete: set[str] = set()
-    for r in records:
-        label = ("baseline" if r["param"] == "baseline"
-                 else variant_label(r["param"], r["value"]))
-        if with_case:
-            label = f"{r['case']}: {label}"
-        if label not in values:
-            labels.append(label)
-            values[label] = {}
-            grid_dep[label] = {}
-        values[label][r["track"]] = r["pmi_normalised"]
-        grid_dep[label][r["track"]] = bool(r.get("grid_dependent", False))
-        if not r["complete"]:
-            incomplete.add(label)
-    names = [t.name for t in tracks]
-    grid = [[values[lab].get(n) for n in names] for lab in labels]
-    flags = [[grid_dep[lab].get(n, False) for n in names] for lab in labels]
-    # An incomplete row has no bar; its label says why.
-    labels = [f"{lab} (incomplete)" if lab in incomplete else lab for lab in labels]
-    # One numeric parameter (a plain sweep): a line chart against its values.
-    swept = [r for r in records if r["param"] != "baseline"]
-    params = {r["param"] for r in swept}
-    if (not with_case and len(params) == 1 and len(labels) > 2
-            and all(isinstance(r["value"], float) for r in records)):
-        xs = [float(r["value"]) for r in records[::len(names)]]
-        if len(xs) == len(labels):
-            return sweep_pmi_figure(labels, names, grid, title, x=xs, xlabel=params.pop(),
-                                    gate=gate, grid_dependent=flags)
-    return sweep_pmi_figure(labels, names, grid, title, gate=gate, grid_dependent=flags)
-
-
 def _road_for_plots(settings: "Settings", tracks: Sequence["Track"]) -> str:
     return settings.road_class or tracks[0].road_class
 
@@ -294,7 +256,7 @@ def _sweep_plots(result: "CaseResult", run: "SweepRun", records: list[dict[str, 
     return {
         "sweep_variance_density.png": figure_png(
             sweep_plots.sweep_variance_density_figure(result, run.tracks, road)),
-        "sweep_pmi.png": figure_png(_pmi_chart(
+        "sweep_pmi.png": figure_png(sweep_plots.records_pmi_figure(
             records, run.tracks, False, f"Normalised PMI - {result.densities[0][1].car}",
             gate=gate)),
         "sweep_aero.png": figure_png(sweep_plots.sweep_aero_figure(result)),
@@ -588,12 +550,13 @@ def register(app: typer.Typer) -> None:
 
         if outdir is not None:
             from aeroride_cli.report.plots import figure_png
+            from aeroride_cli.report.sweep_plots import records_pmi_figure
 
             files: dict[str, bytes | str] = {
                 "batch.csv": rec.records_csv(records, columns),
                 "batch.json": tables.to_json(doc())}
             if plots:
-                files["batch_pmi.png"] = figure_png(_pmi_chart(
+                files["batch_pmi.png"] = figure_png(records_pmi_figure(
                     rec.sweep_records(run, with_case=True, complete_first=False), tracks, True,
                     f"Normalised PMI - {m.path.name}", gate=gate))
             _write_set(outdir, files, BATCH_FILES)

@@ -19,8 +19,8 @@ Figures are built without :mod:`matplotlib.pyplot` (no global state) and written
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
-from typing import TYPE_CHECKING
+from collections.abc import Mapping, Sequence
+from typing import TYPE_CHECKING, Any
 
 import matplotlib
 
@@ -43,6 +43,7 @@ if TYPE_CHECKING:
 __all__ = [
     "LABEL_LIMIT",
     "PMI_BAR_LIMIT",
+    "records_pmi_figure",
     "sweep_aero_figure",
     "sweep_pmi_figure",
     "sweep_variance_density_figure",
@@ -419,3 +420,44 @@ def sweep_pmi_figure(labels: Sequence[str], tracks: Sequence[str],
     suffix = f" (first {n} of {len(labels)})" if len(labels) > n else ""
     ax.set_title((title or "Normalised pitch moment index") + suffix, fontsize="medium")
     return fig
+
+
+def records_pmi_figure(records: Sequence[Mapping[str, Any]], tracks: Sequence[Track],
+                       with_case: bool, title: str, gate: float | None = None) -> Figure:
+    """:func:`sweep_pmi_figure` of the rows of a sweep or batch table
+    (:func:`aeroride_cli.sweep.records.sweep_records`): one label per variant (per case
+    and variant with ``with_case``), incomplete ones said so and without a bar; a plain
+    sweep of one numeric parameter is drawn as a line against its values.
+    """
+    labels: list[str] = []
+    values: dict[str, dict[str, float | None]] = {}
+    grid_dep: dict[str, dict[str, bool]] = {}
+    incomplete: set[str] = set()
+    for r in records:
+        label = ("baseline" if r["param"] == "baseline"
+                 else variant_label(r["param"], r["value"]))
+        if with_case:
+            label = f"{r['case']}: {label}"
+        if label not in values:
+            labels.append(label)
+            values[label] = {}
+            grid_dep[label] = {}
+        values[label][r["track"]] = r["pmi_normalised"]
+        grid_dep[label][r["track"]] = bool(r.get("grid_dependent", False))
+        if not r["complete"]:
+            incomplete.add(label)
+    names = [t.name for t in tracks]
+    grid = [[values[lab].get(n) for n in names] for lab in labels]
+    flags = [[grid_dep[lab].get(n, False) for n in names] for lab in labels]
+    # An incomplete row has no bar; its label says why.
+    labels = [f"{lab} (incomplete)" if lab in incomplete else lab for lab in labels]
+    # One numeric parameter (a plain sweep): a line chart against its values.
+    swept = [r for r in records if r["param"] != "baseline"]
+    params = {r["param"] for r in swept}
+    if (not with_case and len(params) == 1 and len(labels) > 2
+            and all(isinstance(r["value"], float) for r in records)):
+        xs = [float(r["value"]) for r in records[::len(names)]]
+        if len(xs) == len(labels):
+            return sweep_pmi_figure(labels, names, grid, title, x=xs, xlabel=params.pop(),
+                                    gate=gate, grid_dependent=flags)
+    return sweep_pmi_figure(labels, names, grid, title, gate=gate, grid_dependent=flags)
