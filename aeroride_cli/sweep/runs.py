@@ -95,8 +95,8 @@ def run_cases(cases: Sequence[Case], settings: Settings, tracks: Sequence[Track]
     full_grid : bool
         Also the speeds outside the tracks' ranges (for plots over the whole range).
     **compute
-        Passed to :func:`compute_densities` (``n_jobs``, ``backend``, ``scheduler``,
-        ``store``, ``fresh``, ``on_start``, ``on_point``).
+        Passed to :func:`~aeroride_cli.sweep.engine.compute_densities` (``n_jobs``,
+        ``backend``, ``scheduler``, ``store``, ``fresh``, ``on_start``, ``on_point``).
 
     Returns
     -------
@@ -142,9 +142,9 @@ def sweep_case(setup: Mapping[str, Any], source: str,
     source : str
         The setup file, for messages.
     params : sequence of (name, values or None)
-        The grid (see :func:`grid_variants`); ignored with ``preset``.
+        The grid (see :func:`~aeroride_cli.sweep.variants.grid_variants`); ignored with ``preset``.
     preset : str, optional
-        A preset of :data:`PRESETS`.
+        A preset of :data:`~aeroride_cli.sweep.variants.PRESETS`.
     name : str
         The case name.
 

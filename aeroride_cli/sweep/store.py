@@ -110,8 +110,9 @@ def _check_density(vd: VarianceDensity, speeds: np.ndarray) -> bool:
 class PointStore:
     """Saved points of a sweep, one ``KEY.npz`` per point in a directory.
 
-    Each file is written atomically (temporary file, then :func:`os.replace`), so a
-    killed run leaves only whole points, and it holds its own key. A saved point is
+    Each file is written atomically
+    (:func:`aeroride_cli.report.files.atomic_write_bytes`), so a killed run leaves only
+    whole points, and it holds its own key. A saved point is
     used only when it is a regular file that reads completely, holds the key it is
     filed under, the same speeds, and one value per speed in every array; anything
     else (an empty or truncated file, a file copied under another key, an unreadable

@@ -94,8 +94,9 @@ def grid_variants(setup: Mapping[str, Any],
     setup : mapping
         The baseline setup mapping (file units).
     params : sequence of (name, values or None)
-        Values in file units; None picks :func:`default_values`. The first parameter
-        varies slowest.
+        Values in file units; None picks
+        :func:`~aeroride_cli.sweep.parameters.default_values`. The first parameter varies
+        slowest.
 
     Returns
     -------
