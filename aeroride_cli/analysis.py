@@ -10,6 +10,7 @@ and integrates each car once.
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass, field, replace
 from typing import Any
 
@@ -34,10 +35,10 @@ from aeroride_cli.model.metrics import (
 )
 from aeroride_cli.model.metrics import normalised as normalised_metrics
 from aeroride_cli.model.modes import Modes, eigen, modal_analysis, track_modes
-from aeroride_cli.model.response import frequency_response, modal_form
-from aeroride_cli.model.response import variance_density as _variance_density
+from aeroride_cli.model.response import ModalForm, frequency_response, modal_form
+from aeroride_cli.model.response import variance_densities as _variance_densities
 from aeroride_cli.model.road import road_class_gd0
-from aeroride_cli.model.trim import TrimResult, find_operating_point
+from aeroride_cli.model.trim import TrimResult, find_operating_point, find_operating_points
 
 FloatArray = NDArray[np.float64]
 BoolArray = NDArray[np.bool_]
@@ -352,14 +353,84 @@ def variance_density_at(car: Car, settings: Settings, speeds: FloatArray,
     trim : TrimResult, optional
         The car's trim at ``speeds`` when already known (:func:`shared_trim`).
     """
-    if trim is None:
-        trim = find_operating_point(car, speeds)
-    full = linearize(car, trim)
-    eig = eigen(full.A)
-    modes_ = modal_analysis(full, car.a, car.b, eig)
-    model = full.select(INDEX_OUTPUTS + ROAD_HOLDING_OUTPUTS)
-    form = modal_form(model, eig)
-    var = _variance_density(model, 1.0, settings.band, settings.refine, form)
+    return variance_densities_at([car], settings, speeds, keep_trim, [trim])[0]
+
+
+def variance_densities_at(cars: Sequence[Car], settings: Settings, speeds: FloatArray,
+                          keep_trim: bool = True,
+                          trims: Sequence[TrimResult | None] | None = None
+                          ) -> list[VarianceDensity]:
+    """:func:`variance_density_at` of several cars, their frequency integrals stacked.
+
+    The speeds of all the cars go through one frequency integral
+    (:func:`aeroride_cli.model.response.variance_densities`), which gives each car bit
+    for bit the numbers of :func:`variance_density_at` on it alone, faster.
+
+    Parameters
+    ----------
+    cars : sequence of Car
+    speeds : numpy.ndarray
+        Increasing speeds, the same for every car. [m/s]
+    keep_trim : bool
+        Keep the operating points in the results.
+    trims : sequence of (TrimResult or None), optional
+        Known trims of the cars at ``speeds`` (None: solved here).
+    """
+    known: list[TrimResult | None] = [None] * len(cars) if trims is None else list(trims)
+    missing = [i for i, trim in enumerate(known) if trim is None]
+    for i, trim in zip(missing, find_operating_points([cars[i] for i in missing], speeds),
+                       strict=True):
+        known[i] = trim
+    solved = [t for t in known if t is not None]
+    fulls = [linearize(car, trim) for car, trim in zip(cars, solved, strict=True)]
+    outputs = INDEX_OUTPUTS + ROAD_HOLDING_OUTPUTS
+    if len(cars) == 1:
+        eig = eigen(fulls[0].A)
+        modes_list = [modal_analysis(fulls[0], cars[0].a, cars[0].b, eig)]
+        forms = [modal_form(fulls[0].select(outputs), eig)]
+    else:
+        modes_list, forms = _stacked_modes(cars, fulls, outputs)
+    variances = _variance_densities(forms, 1.0, settings.band, settings.refine)
+    return [_density(car, settings, speeds, trim, modes_, var, keep_trim)
+            for car, trim, modes_, var in zip(cars, solved, modes_list, variances, strict=True)]
+
+
+def _stacked_modes(cars: Sequence[Car], fulls: Sequence[LinearModel], outputs: tuple[str, ...]
+                   ) -> tuple[list[Modes], list[ModalForm]]:
+    """Modes and pole-residue forms of several cars' models in one stacked computation.
+
+    Every operation is per speed (the eigen-decomposition, the mode naming, the
+    inverse and the products), so each car gets the numbers it gets alone.
+    """
+    sizes = [m.speed.size for m in fulls]
+    bounds = np.cumsum([0] + sizes)
+    def cat(name: str) -> FloatArray:
+        return np.concatenate([getattr(m, name) for m in fulls])
+
+    # The wheelbase differs between the cars; the stacked model is only decomposed.
+    stacked = LinearModel(cat("speed"), cat("A"), cat("B"), cat("C"), cat("D"),
+                          fulls[0].outputs, float("nan"))
+    eig = eigen(stacked.A)
+    a = np.repeat([c.a for c in cars], sizes)[:, None]
+    b = np.repeat([c.b for c in cars], sizes)[:, None]
+    modes_all = modal_analysis(stacked, a, b, eig)
+    form_all = modal_form(stacked.select(outputs), eig)
+    modes_list, forms = [], []
+    for full, lo, hi in zip(fulls, bounds[:-1], bounds[1:], strict=True):
+        cut = slice(int(lo), int(hi))
+        modes_list.append(Modes(full.speed, modes_all.eigenvalues[cut],
+                                modes_all.frequency[cut], modes_all.damping_ratio[cut],
+                                modes_all.unstable[cut], modes_all.pole[cut],
+                                None if modes_all.shape is None else modes_all.shape[cut]))
+        forms.append(ModalForm(full.speed, form_all.poles[cut], form_all.res_f[cut],
+                               form_all.res_r[cut], form_all.D[cut], form_all.direct[cut],
+                               full.select(outputs)))
+    return modes_list, forms
+
+
+def _density(car: Car, settings: Settings, speeds: FloatArray, trim: TrimResult,
+             modes_: Modes, var: FloatArray, keep_trim: bool) -> VarianceDensity:
+    """The :class:`VarianceDensity` of a car from its trim, modes and variances."""
     finite = np.all(np.isfinite(var), axis=1)
     valid = trim.valid & finite
     return VarianceDensity(

@@ -68,8 +68,8 @@ class Modes:
         return np.any(self.unstable, axis=1)
 
 
-def _shape_scores(vecs: ComplexArray, a: float, b: float) -> tuple[FloatArray, FloatArray,
-                                                                    FloatArray]:
+def _shape_scores(vecs: ComplexArray, a: float | FloatArray, b: float | FloatArray
+                  ) -> tuple[FloatArray, FloatArray, FloatArray]:
     """Sprung score, front share of the body, front share of the wheels."""
     zs, th, zuf, zur = vecs[..., 0, :], vecs[..., 1, :], vecs[..., 2, :], vecs[..., 3, :]
     bf = np.abs(zs + a * th)
@@ -84,15 +84,16 @@ def _shape_scores(vecs: ComplexArray, a: float, b: float) -> tuple[FloatArray, F
     return sprung, front_body, front_wheel
 
 
-def modal_analysis(model: LinearModel, a: float, b: float,
+def modal_analysis(model: LinearModel, a: float | FloatArray, b: float | FloatArray,
                    eig: tuple[ComplexArray, ComplexArray] | None = None) -> Modes:
     """Eigenvalues, frequencies, damping ratios and names of the modes at each speed.
 
     Parameters
     ----------
     model : LinearModel
-    a, b : float
-        CG to front and rear axle, for the body points of the mode shapes. [m]
+    a, b : float or (n, 1) array
+        CG to front and rear axle, for the body points of the mode shapes (one row per
+        speed when the models of several cars are stacked). [m]
     eig : (eigenvalues (n, 8), eigenvectors (n, 8, 8)), optional
         A precomputed ``numpy.linalg.eig`` of ``model.A`` (NaN rows for NaN models).
 

@@ -17,6 +17,7 @@ however small the damping), no segment spans more than a factor 2 in frequency (
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -57,7 +58,9 @@ BAND_LIMITS = (1e-3, 1e3)
 #: Band limits :func:`integration_segments` accepts (normal floats, ``4 f2`` finite). [Hz]
 _TINY, _HUGE = 1e-300, 1e300
 _COND_LIMIT = 1e8
-_GROUP = 32  # speeds per batched group in variance_density
+_GROUP = 64  # speeds per batched group in variance_densities
+#: Segments of a speed are padded with zero-width ones to a multiple of this. [-]
+_PAD = 8
 
 
 @dataclass(frozen=True)
@@ -184,7 +187,8 @@ def integration_segments(form: ModalForm, band: tuple[float, float], refine: int
     half-width is at least :data:`_G_FLOOR` of ``f_d`` (damping exactly 0 included), so
     the march ends after a bounded number of steps (:data:`_MAX_MARCH_STEPS`). The
     segments of a speed tile ``[f1, f2]`` exactly: ascending, contiguous, none empty.
-    ``refine`` splits every segment into equal parts (a convergence check).
+    ``refine`` splits every segment into equal parts (a convergence check). The
+    segments of a speed depend on that speed's roots only, not on the other speeds.
 
     Returns
     -------
@@ -201,15 +205,23 @@ def integration_segments(form: ModalForm, band: tuple[float, float], refine: int
         If the march has not reached ``f2`` after :data:`_MAX_MARCH_STEPS` steps (not
         possible in double precision by the bound above; named with the speeds).
     """
+    wheelbase = np.full(form.speed.size, float(form.model.wheelbase))
+    return _segments(form.speed, form.poles, wheelbase, band, refine)
+
+
+def _segments(v: FloatArray, poles: ComplexArray, wheelbase: FloatArray,
+              band: tuple[float, float], refine: int
+              ) -> tuple[IntArray, FloatArray, FloatArray]:
+    """:func:`integration_segments` on rows of speeds [m/s], roots (n, 8) [1/s] and
+    wheelbases [m] (the rows may belong to different cars)."""
     f1, f2 = (float(x) for x in band)
     if not (_TINY <= f1 < f2 <= _HUGE):
         raise ValueError(f"band must satisfy {_TINY:g} <= f1 < f2 <= {_HUGE:g} Hz, got {band!r}")
-    v = form.speed
-    live = np.flatnonzero((v > 0) & np.all(np.isfinite(form.poles), axis=1))
+    live = np.flatnonzero((v > 0) & np.all(np.isfinite(poles), axis=1))
     if live.size == 0:
         e = np.zeros(0)
         return np.zeros(0, dtype=np.intp), e, e
-    lam = form.poles[live]
+    lam = poles[live]
     # One root per conjugate pair, as (roots, speeds) rows so that every step of the
     # march is a few whole-array operations. A real root has no peak: it stands in as
     # a peak at 2 f2 with half-width f2, whose bounds never fall below f2.
@@ -251,7 +263,7 @@ def integration_segments(form: ModalForm, band: tuple[float, float], refine: int
     sidx, lo, hi = sidx[keep], lo[keep], hi[keep]
     # Split for the delay period (capped: below ~5 km/h a segment spans a few periods)
     # and for refine.
-    width = np.maximum(v[sidx] / form.model.wheelbase, (f2 - f1) / _MAX_DELAY_SEGMENTS)
+    width = np.maximum(v[sidx] / wheelbase[sidx], (f2 - f1) / _MAX_DELAY_SEGMENTS)
     parts_n = (np.maximum(np.ceil((hi - lo) / width * (1 - 1e-12)), 1).astype(np.intp)
                * max(1, refine))
     if np.any(parts_n > 1):
@@ -301,77 +313,151 @@ def variance_density(model: LinearModel, gd0: float, band: tuple[float, float] =
         is not finite.
     """
     form = modal_form(model) if form is None else form
-    v = model.speed
-    n, p = v.size, len(model.outputs)
+    return variance_densities([form], gd0, band, refine, waviness)[0]
+
+
+def variance_densities(forms: Sequence[ModalForm], gd0: float,
+                       band: tuple[float, float] = (0.1, 60.0), refine: int = 1,
+                       waviness: float = 2.0) -> list[FloatArray]:
+    """:func:`variance_density` of several models (cars) in one stacked computation.
+
+    The speeds of all the models are stacked on one axis: one segment march, and one
+    batched product per group of speeds with the same padded number of segments. A
+    speed's variance is computed with the same operations on the same numbers whatever
+    the other speeds stacked with it, so the result of each model is bit for bit that
+    of :func:`variance_density` on it alone. The models must have the same outputs.
+
+    Parameters
+    ----------
+    forms : sequence of ModalForm
+        :func:`modal_form` of each model.
+    gd0, band, refine, waviness
+        As :func:`variance_density`.
+
+    Returns
+    -------
+    list of numpy.ndarray, shape (n_i, p)
+        The variances of each model. [unit^2]
+    """
+    if not forms:
+        return []
+    p = len(forms[0].model.outputs)
+    if any(len(fm.model.outputs) != p for fm in forms):
+        raise ValueError("variance_densities: every model must have the same outputs")
+    sizes = [fm.speed.size for fm in forms]
+    starts = np.cumsum([0] + sizes)
+    one = len(forms) == 1
+    v = forms[0].speed if one else np.concatenate([fm.speed for fm in forms])
+    poles = forms[0].poles if one else np.concatenate([fm.poles for fm in forms])
+    wheelbase = np.concatenate([np.full(fm.speed.size, float(fm.model.wheelbase))
+                                for fm in forms])
+    n = v.size
     out = np.zeros((n, p))
-    bad = ~np.all(np.isfinite(form.poles), axis=1) & (v > 0)
+    bad = ~np.all(np.isfinite(poles), axis=1) & (v > 0)
     out[bad] = np.nan
-    sidx, lo, hi = integration_segments(form, band, refine)
-    if sidx.size == 0:
-        return out
+    sidx, lo, hi = _segments(v, poles, wheelbase, band, refine)
+    if sidx.size:
+        _integrate(forms, starts, v, poles, wheelbase, sidx, lo, hi, gd0, band, waviness,
+                   out)
+    return [out[starts[i]:starts[i + 1]] for i in range(len(forms))]
+
+
+def _integrate(forms: Sequence[ModalForm], starts: IntArray, v: FloatArray,
+               poles: ComplexArray, wheelbase: FloatArray, sidx: IntArray,
+               lo: FloatArray, hi: FloatArray, gd0: float, band: tuple[float, float],
+               waviness: float, out: FloatArray) -> None:
+    """The Gauss-Legendre sums of :func:`variance_densities` into ``out`` (n, p).
+
+    Each speed's segments are padded with zero-width segments to a multiple of
+    :data:`_PAD` (a length fixed by that speed's own count), and speeds of equal
+    padded length are evaluated together: one batched matrix product per group with
+    the points on the last axis (no per-point gathers of residues). Products and sums
+    run per speed (batched ``matmul`` is one product per speed), so a speed's result
+    does not depend on its companions.
+    """
+    n, p = out.shape
     counts = np.bincount(sidx, minlength=n)
     offsets = np.cumsum(counts) - counts
-    # Speeds in groups of similar segment counts, padded to a rectangle per group
-    # (zero-width segments), so each group is one batched matrix product with the
-    # points on the last axis (no per-point gathers of residues).
+    padded = -(-counts // _PAD) * _PAD
     live = np.flatnonzero(counts)
-    live = live[np.argsort(-counts[live], kind="stable")]
+    live = live[np.argsort(-padded[live], kind="stable")]
     # Real form of the residues and D: r2 @ [g_re; g_im; 1] = [Re P; Im P; Re Q; Im Q].
-    rf, rr = form.res_f, form.res_r                                   # (n, p, 8)
-    zero = np.zeros(rf.shape[:2] + (1,))
-    df, dr = form.D[:, :, 0, None], form.D[:, :, 1, None]
-    r2 = np.concatenate([
-        np.concatenate([rf.real, -rf.imag, df], axis=2),
-        np.concatenate([rf.imag, rf.real, zero], axis=2),
-        np.concatenate([rr.real, -rr.imag, dr], axis=2),
-        np.concatenate([rr.imag, rr.real, zero], axis=2)], axis=1)    # (n, 4p, 17)
+    r2 = np.zeros((n, 4 * p, 17))
+    direct = np.zeros(n, dtype=bool)
+    for fm, a, e in zip(forms, starts[:-1], starts[1:], strict=True):
+        blk = r2[a:e]
+        for k, res in ((0, fm.res_f), (2, fm.res_r)):
+            re_, im_ = res.real, res.imag
+            blk[:, k * p:(k + 1) * p, :8] = re_
+            np.negative(im_, out=blk[:, k * p:(k + 1) * p, 8:16])
+            blk[:, (k + 1) * p:(k + 2) * p, :8] = im_
+            blk[:, (k + 1) * p:(k + 2) * p, 8:16] = re_
+        blk[:, :p, 16] = fm.D[:, :, 0]
+        blk[:, 2 * p:3 * p, 16] = fm.D[:, :, 1]
+        direct[a:e] = fm.direct
     scale = gd0 * (v * N0) ** waviness / np.where(v > 0, v, 1.0)     # G_zr = scale f^-w
-    for grp in np.array_split(live, max(1, -(-live.size // _GROUP))):
-        b = grp.size
-        c = counts[grp]
-        rows = np.repeat(np.arange(b), c)
-        cols = np.arange(c.sum()) - np.repeat(np.cumsum(c) - c, c)
-        src = np.repeat(offsets[grp], c) + cols
-        seg_lo = np.full((b, int(c.max())), float(band[0]))
-        seg_hi = seg_lo.copy()
-        seg_lo[rows, cols] = lo[src]
-        seg_hi[rows, cols] = hi[src]
-        half = 0.5 * (seg_hi - seg_lo)
-        f = ((0.5 * (seg_lo + seg_hi))[:, :, None] + half[:, :, None] * _GL_X).reshape(b, -1)
-        w = (half[:, :, None] * _GL_W).reshape(b, -1)
-        if waviness == 2.0:
-            w /= f * f
-        else:
-            w *= f ** -waviness
-        w *= scale[grp][:, None]
-        omega = 2 * np.pi * f
-        m = omega.shape[1]
-        # 1/(j w - lambda) = (-sigma - j d) / (sigma^2 + d^2), d = w - Im(lambda): real
-        # arithmetic, then one real matrix product for the real and imaginary parts.
-        pole = form.poles[grp]
-        sigma = pole.real[:, :, None]
-        g = np.empty((b, 17, m))
-        g[:, 16] = 1.0                                                # the D terms
-        d = np.subtract(omega[:, None, :], pole.imag[:, :, None], out=g[:, 8:16])
-        inv = d * d
-        inv += sigma * sigma
-        np.divide(-1.0, inv, out=inv)
-        np.multiply(sigma, inv, out=g[:, :8])
-        d *= inv
-        pq = r2[grp] @ g                                              # (b, 4p, m)
-        pr, pi_, qr, qi = (pq[:, k * p:(k + 1) * p] for k in range(4))
-        for i in np.flatnonzero(form.direct[grp]):
-            P_i, Q_i = _direct(form, int(grp[i]), omega[i])
-            pr[i], pi_[i], qr[i], qi[i] = P_i.real.T, P_i.imag.T, Q_i.real.T, Q_i.imag.T
-        phase = omega * (model.wheelbase / v[grp][:, None])
-        cs, sn = np.cos(phase)[:, None], np.sin(phase)[:, None]
-        hr = pr + qr * cs + qi * sn
-        hi_ = pi_ + qi * cs - qr * sn
-        hr *= hr
-        hi_ *= hi_
-        hr += hi_
-        out[grp] = np.einsum("bom,bm->bo", hr, w)
-    return out
+    # Groups: consecutive runs of equal padded length, at most _GROUP speeds each.
+    lengths = padded[live]
+    cut = np.flatnonzero(np.diff(lengths)) + 1
+    for run in np.split(live, cut):
+        for grp in np.array_split(run, max(1, -(-run.size // _GROUP))):
+            _integrate_group(forms, starts, grp, int(padded[grp[0]]), counts, offsets, lo, hi,
+                             r2, poles, direct, scale, v, wheelbase, band, waviness, p, out)
+
+
+def _integrate_group(forms: Sequence[ModalForm], starts: IntArray, grp: IntArray, width: int,
+                     counts: IntArray, offsets: IntArray, lo: FloatArray, hi: FloatArray,
+                     r2: FloatArray, poles: ComplexArray, direct: NDArray[np.bool_],
+                     scale: FloatArray, v: FloatArray, wheelbase: FloatArray,
+                     band: tuple[float, float], waviness: float, p: int,
+                     out: FloatArray) -> None:
+    """One group of :func:`_integrate`: ``grp`` speeds padded to ``width`` segments."""
+    b = grp.size
+    c = counts[grp]
+    rows = np.repeat(np.arange(b), c)
+    cols = np.arange(c.sum()) - np.repeat(np.cumsum(c) - c, c)
+    src = np.repeat(offsets[grp], c) + cols
+    seg_lo = np.full((b, width), float(band[0]))
+    seg_hi = seg_lo.copy()
+    seg_lo[rows, cols] = lo[src]
+    seg_hi[rows, cols] = hi[src]
+    half = 0.5 * (seg_hi - seg_lo)
+    f = ((0.5 * (seg_lo + seg_hi))[:, :, None] + half[:, :, None] * _GL_X).reshape(b, -1)
+    w = (half[:, :, None] * _GL_W).reshape(b, -1)
+    if waviness == 2.0:
+        w /= f * f
+    else:
+        w *= f ** -waviness
+    w *= scale[grp][:, None]
+    omega = 2 * np.pi * f
+    m = omega.shape[1]
+    # 1/(j w - lambda) = (-sigma - j d) / (sigma^2 + d^2), d = w - Im(lambda): real
+    # arithmetic, then one real matrix product for the real and imaginary parts.
+    pole = poles[grp]
+    sigma = pole.real[:, :, None]
+    g = np.empty((b, 17, m))
+    g[:, 16] = 1.0                                                # the D terms
+    d = np.subtract(omega[:, None, :], pole.imag[:, :, None], out=g[:, 8:16])
+    inv = d * d
+    inv += sigma * sigma
+    np.divide(-1.0, inv, out=inv)
+    np.multiply(sigma, inv, out=g[:, :8])
+    d *= inv
+    pq = r2[grp] @ g                                              # (b, 4p, m)
+    pr, pi_, qr, qi = (pq[:, k * p:(k + 1) * p] for k in range(4))
+    for i in np.flatnonzero(direct[grp]):
+        row = int(grp[i])
+        owner = int(np.searchsorted(starts, row, side="right")) - 1
+        P_i, Q_i = _direct(forms[owner], row - int(starts[owner]), omega[i])
+        pr[i], pi_[i], qr[i], qi[i] = P_i.real.T, P_i.imag.T, Q_i.real.T, Q_i.imag.T
+    phase = omega * (wheelbase[grp] / v[grp])[:, None]
+    cs, sn = np.cos(phase)[:, None], np.sin(phase)[:, None]
+    hr = pr + qr * cs + qi * sn
+    hi_ = pi_ + qi * cs - qr * sn
+    hr *= hr
+    hi_ *= hi_
+    hr += hi_
+    out[grp] = (hr @ w[:, :, None])[:, :, 0]
 
 
 def _inverse_distance(omega: FloatArray, pole: ComplexArray) -> ComplexArray:

@@ -11,6 +11,7 @@ grid from the nearest converged lower speed, in sub-steps.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 from functools import lru_cache
 
@@ -141,15 +142,47 @@ class _Axles:
                    h0=np.array([car.ride_height_front, car.ride_height_rear]),
                    load_matrix=load)
 
-    def loads(self, car: Car, h: FloatArray) -> FloatArray:
+    def loads(self, car: Car | None, h: FloatArray) -> FloatArray:
         """Axle load coefficients and their ride-height derivatives (n, 6), see
-        :attr:`load_matrix`."""
-        if self.load_matrix is not None:
-            cubic = self.load_matrix.shape[0] == 10
-            return _aero.monomials(h[:, 0], h[:, 1], cubic) @ self.load_matrix
+        :attr:`load_matrix`.
+
+        The monomials times the load matrix are summed term by term, elementwise, so
+        every row's value is the same whatever the other rows (a stack of several
+        cars' speeds gives each car its own numbers)."""
+        m = self.load_matrix
+        if m is not None:
+            mono = _aero.monomials(h[:, 0], h[:, 1], m.shape[-2] == 10)
+            out = mono[:, 0, None] * m[..., 0, :]
+            for i in range(1, m.shape[-2]):
+                out += mono[:, i, None] * m[..., i, :]
+            return out
+        if car is None:
+            raise ValueError("an ab aero map needs its car to evaluate the loads")
         c = _aero.coefficients(car.aero, h[:, 0], h[:, 1])
         return np.stack([c.cz + c.cm, -c.cm, c.cz_hf + c.cm_hf, -c.cm_hf,
                          c.cz_hr + c.cm_hr, -c.cm_hr], axis=1)
+
+    @classmethod
+    def stack(cls, axles: Sequence[_Axles], n: int) -> _Axles:
+        """The parameters of several cars, one row per speed: each car's repeated for
+        its ``n`` speeds (arrays (rows, 2), load matrices (rows, k, 6))."""
+        def rows(name: str) -> FloatArray:
+            return np.repeat(np.stack([getattr(a, name) for a in axles]), n, axis=0)
+
+        load = rows("load_matrix") if all(a.load_matrix is not None for a in axles) else None
+        return cls(rate=rows("rate"), gap=rows("gap"), a1=rows("a1"), a2=rows("a2"),
+                   a3=rows("a3"), a4=rows("a4"), mr=rows("mr"), kt=rows("kt"), h0=rows("h0"),
+                   load_matrix=load, force_scale=rows("force_scale"),
+                   rate_scale=rows("rate_scale"))
+
+    def row(self, i: int) -> _Axles:
+        """The parameters of row ``i`` of a stack (shape (1, ...))."""
+        cut = slice(i, i + 1)
+        return _Axles(rate=self.rate[cut], gap=self.gap[cut], a1=self.a1[cut],
+                      a2=self.a2[cut], a3=self.a3[cut], a4=self.a4[cut], mr=self.mr[cut],
+                      kt=self.kt[cut], h0=self.h0[cut],
+                      load_matrix=None if self.load_matrix is None else self.load_matrix[cut],
+                      force_scale=self.force_scale[cut], rate_scale=self.rate_scale[cut])
 
     def force_rate(self, x: FloatArray) -> tuple[FloatArray, FloatArray]:
         """Wheel force and rate of both axles for travels ``x`` of shape (n, 2)."""
@@ -174,7 +207,7 @@ def _axles_of(car: Car) -> _Axles:
     return _Axles.build(car)
 
 
-def _residual(car: Car, ax: _Axles, qs: FloatArray, x: FloatArray
+def _residual(car: Car | None, ax: _Axles, qs: FloatArray, x: FloatArray
               ) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
     """Residuals (n, 2), Jacobian (n, 2, 2), ride heights (n, 2) and ``dr/dqs`` (n, 2)
     of the trim equations ``r = F_w(x) - qs L(h(x))``."""
@@ -191,14 +224,16 @@ def _residual(car: Car, ax: _Axles, qs: FloatArray, x: FloatArray
     return r, jac, h, r_q
 
 
-def _newton(car: Car, ax: _Axles, qs: FloatArray, x0: FloatArray, tol: float = _TOL
+def _newton(car: Car | None, ax: _Axles, qs: FloatArray, x0: FloatArray, tol: float = _TOL
             ) -> tuple[FloatArray, BoolArray, FloatArray]:
     """Vectorised damped Newton iterations from ``x0`` (shape ``(n, 2)``).
 
     All speeds iterate together (their equations are independent); a speed whose
-    step falls below ``tol`` is converged. Returns the iterate, the flags and the
-    tangent ``dx/dqs`` (n, 2) of the solution branch at the last iterate (from the
-    implicit function theorem, ``J dx = -dr/dqs dqs``), for a continuation predictor.
+    step falls below ``tol`` is converged and no longer changes, so its result does
+    not depend on the other speeds. Returns the iterate, the flags and the tangent
+    ``dx/dqs`` (n, 2) of the solution branch at each speed's last iterate before it
+    converged (from the implicit function theorem, ``J dx = -dr/dqs dqs``), for a
+    continuation predictor.
     """
     x = x0.copy()
     done = np.zeros(qs.shape, dtype=bool)
@@ -211,7 +246,9 @@ def _newton(car: Car, ax: _Axles, qs: FloatArray, x0: FloatArray, tol: float = _
             dx0, dx1 = dx[:, 0], dx[:, 1]
             size = np.maximum(np.abs(dx0), np.abs(dx1))
             scale = np.minimum(1.0, _MAX_STEP / size)
-            tangent = _solve_neg(jac, det, r_q)
+            # The tangent at a speed's last iterate before it converged (a speed that
+            # is done keeps it, whatever the other speeds still iterating).
+            tangent = np.where(done[:, None], tangent, _solve_neg(jac, det, r_q))
         bad = ~np.isfinite(size)
         scale[bad | done] = 0.0
         x[:, 0] += dx0 * scale
@@ -249,12 +286,50 @@ def find_operating_point(car: Car, speed: ArrayLike) -> TrimResult:
     """
     v = np.asarray(speed, dtype=float)
     qs = _aero.dynamic_pressure(v, car.aero.air_density) * car.aero.reference_area
+    x, ok = _solve(car, _Axles.of(car), qs, [(0, v.size)])
+    return _trim_result(car, v, qs, x, ok)
+
+
+def find_operating_points(cars: Sequence[Car], speed: ArrayLike) -> list[TrimResult]:
+    """:func:`find_operating_point` of several cars, solved as one stack of speeds.
+
+    The speeds of all the cars iterate together (their equations are independent and
+    every operation is per speed), so each car gets bit for bit the trim it gets alone,
+    in fewer, larger array operations. Cars whose aero maps differ in form (``ab``
+    maps, or cubic beside quadratic ones) are solved one by one.
+
+    Parameters
+    ----------
+    cars : sequence of Car
+    speed : array_like
+        Speeds, increasing, the same for every car. [m/s]
+    """
+    v = np.asarray(speed, dtype=float)
+    axles = [_Axles.of(c) for c in cars]
+    shapes = {None if a.load_matrix is None else a.load_matrix.shape for a in axles}
+    if len(cars) < 2 or None in shapes or len(shapes) > 1:
+        return [find_operating_point(c, v) for c in cars]
+    n = v.size
+    qs = [_aero.dynamic_pressure(v, c.aero.air_density) * c.aero.reference_area for c in cars]
+    blocks = [(k * n, (k + 1) * n) for k in range(len(cars))]
+    x, ok = _solve(None, _Axles.stack(axles, n), np.concatenate(qs), blocks)
+    return [_trim_result(c, v, q, x[a:e], ok[a:e])
+            for c, q, (a, e) in zip(cars, qs, blocks, strict=True)]
+
+
+def _solve(car: Car | None, ax: _Axles, qs: FloatArray, blocks: Sequence[tuple[int, int]]
+           ) -> tuple[FloatArray, BoolArray]:
+    """Suspension travels (rows, 2) and convergence flags of the trim equations.
+
+    ``blocks`` are the row ranges of each car's speed grid (increasing speeds): the
+    continuation for a speed the vectorised solve could not do starts from the nearest
+    converged lower speed of the same car. ``car`` is needed for an ``ab`` map only.
+    """
     # Continuation in dynamic pressure, vectorised over speeds: the trim at a
     # fraction lam of q is the trim at speed sqrt(lam) V, so each stage starts
     # from the trim at a lower speed on the same branch, moved along the branch's
     # tangent (a first-order predictor).
-    ax = _Axles.of(car)
-    x = np.zeros((v.size, 2))
+    x = np.zeros((qs.size, 2))
     lam_prev = 0.0
     _, jac0, _, r_q0 = _residual(car, ax, qs * 0.0, x)
     with np.errstate(divide="ignore", invalid="ignore"):
@@ -266,20 +341,23 @@ def find_operating_point(car: Car, speed: ArrayLike) -> TrimResult:
     x, ok, _ = _newton(car, ax, qs, _predict(x, tangent, qs * (1.0 - lam_prev)))
     # Continuation for speeds the vectorised solve could not do: march from the
     # nearest converged lower speed in sub-steps of dynamic pressure.
-    for i in np.flatnonzero(~ok):
-        lower = np.flatnonzero(ok[:i])
-        xs = x[lower[-1]].copy() if lower.size else np.zeros(2)
-        q_start = qs[lower[-1]] if lower.size else 0.0
-        good = True
-        for q_sub in np.linspace(q_start, qs[i], 9)[1:]:
-            xs_new, conv, _ = _newton(car, ax, np.array([q_sub]), xs[None, :])
-            if not conv[0]:
-                good = False
-                break
-            xs = xs_new[0]
-        if good:
-            x[i], ok[i] = xs, True
-    return _trim_result(car, v, qs, x, ok)
+    single = ax.rate.ndim == 1
+    for a, e in blocks:
+        for i in a + np.flatnonzero(~ok[a:e]):
+            lower = a + np.flatnonzero(ok[a:i])
+            xs = x[lower[-1]].copy() if lower.size else np.zeros(2)
+            q_start = qs[lower[-1]] if lower.size else 0.0
+            ax_i = ax if single else ax.row(int(i))
+            good = True
+            for q_sub in np.linspace(q_start, qs[i], 9)[1:]:
+                xs_new, conv, _ = _newton(car, ax_i, np.array([q_sub]), xs[None, :])
+                if not conv[0]:
+                    good = False
+                    break
+                xs = xs_new[0]
+            if good:
+                x[i], ok[i] = xs, True
+    return x, ok
 
 
 def _predict(x: FloatArray, tangent: FloatArray, dqs: FloatArray) -> FloatArray:

@@ -21,6 +21,7 @@ from aeroride_cli.analysis import (
     VarianceDensity,
     analysis_speeds,
     concat_densities,
+    variance_densities_at,
     variance_density_at,
 )
 from aeroride_cli.errors import ComputationError, InputError
@@ -102,29 +103,49 @@ TRIM_CACHE_SIZE = 64
 _TRIMS: dict[tuple[object, ...], TrimResult] = {}
 
 
+#: Setups whose frequency integrals are stacked in one computation (bounds the memory
+#: of the stacked arrays: about 2 MB per setup at 166 speeds).
+STACK_SIZE = 16
+
+
 def _points(items: Sequence[tuple[str, Car]], settings: Settings, speeds: np.ndarray,
             keep_trim: bool) -> Iterator[tuple[str, VarianceDensity]]:
-    """:func:`density_worker` of each item, one at a time, sharing trims.
+    """:func:`density_worker` of each item, sharing trims, integrals stacked.
 
     A car whose trim-relevant parameters (:func:`aeroride_cli.model.trim.trim_key`)
     and speeds equal those of a car already trimmed in this process takes over its
     suspension travels (:func:`aeroride_cli.model.trim.shared_trim`): the same numbers,
-    bit for bit, without the solve.
+    bit for bit, without the solve. The frequency integrals of up to
+    :data:`STACK_SIZE` items run as one stacked computation
+    (:func:`aeroride_cli.analysis.variance_densities_at`), which gives each item the
+    numbers it has alone; results are yielded a stack at a time.
     """
-    from aeroride_cli.model.trim import find_operating_point, shared_trim, trim_key
+    from aeroride_cli.model.trim import find_operating_points, shared_trim, trim_key
 
     speed_id = np.ascontiguousarray(speeds, dtype=np.float64).tobytes()
-    for k, car in items:
-        tk = (trim_key(car), speed_id)
-        known = _TRIMS.get(tk)
-        if known is None:
-            trim = find_operating_point(car, speeds)
+    for start in range(0, len(items), STACK_SIZE):
+        stack = items[start:start + STACK_SIZE]
+        keys = [(trim_key(car), speed_id) for _, car in stack]
+        # One car per trim not known yet, solved together (find_operating_points).
+        need: dict[tuple[tuple[object, ...], bytes], Car] = {}
+        for (_, car), tk in zip(stack, keys, strict=True):
+            if tk not in _TRIMS and tk not in need:
+                need[tk] = car
+        fresh = dict(zip(need, find_operating_points(list(need.values()), speeds),
+                         strict=True))
+        trims = []
+        for (_, car), tk in zip(stack, keys, strict=True):
+            if need.get(tk) is car:
+                trims.append(fresh[tk])
+            else:
+                trims.append(shared_trim(car, fresh[tk] if tk in fresh else _TRIMS[tk]))
+        for tk, solved in fresh.items():
             if len(_TRIMS) >= TRIM_CACHE_SIZE:
                 _TRIMS.pop(next(iter(_TRIMS)))
-            _TRIMS[tk] = trim
-        else:
-            trim = shared_trim(car, known)
-        yield k, variance_density_at(car, settings, speeds, keep_trim=keep_trim, trim=trim)
+            _TRIMS[tk] = solved
+        densities = variance_densities_at([car for _, car in stack], settings, speeds,
+                                          keep_trim=keep_trim, trims=trims)
+        yield from ((k, vd) for (k, _), vd in zip(stack, densities, strict=True))
 
 
 def density_chunk(items: Sequence[tuple[str, Car]], settings: Settings, speeds: np.ndarray,
@@ -169,7 +190,7 @@ class PointStats:
 
 #: Measured cost of one setup at one analysis speed (trim, modes, integral), used to
 #: size the chunks. [s]
-SPEED_COST = 0.22e-3
+SPEED_COST = 0.1e-3
 #: Wanted duration of one task (a chunk of setups). [s]
 TASK_SECONDS = 0.5
 #: At least this many tasks per worker, so the workers finish together.

@@ -99,3 +99,31 @@ def test_variance_density_equals_quadpack_quad(case: str) -> None:
     for row in live_outputs(model):
         ref = quad_variance(model, 0, row, GD0_C)
         assert got[row] == pytest.approx(ref, rel=1e-4), model.outputs[row]
+
+
+def test_stacked_cars_equal_each_car_alone_and_quadpack() -> None:
+    """``variance_densities`` of three cars with different wheelbases, dampers and
+    speeds stacked in one computation gives each car bit for bit what
+    ``variance_density`` gives it alone (in either order), and each stacked value
+    agrees with QUADPACK of ``|H|^2 G_zr`` (wheelbase delay of that car) to 1e-4."""
+    from aeroride_cli.model.response import modal_form, variance_densities
+
+    base = f3_like()
+    cars = [base, lightly_damped_car(),
+            base.replace(wheelbase=base.wheelbase * 1.25,
+                         cg_to_front_axle=base.cg_to_front_axle * 1.25)]
+    speed_sets = [SPEEDS, np.array([40 / 3.6, 120 / 3.6]), np.array([120 / 3.6, 200 / 3.6])]
+    models = [linearize(c, find_operating_point(c, v))
+              for c, v in zip(cars, speed_sets, strict=True)]
+    alone = [variance_density(m, GD0_C, band=BAND) for m in models]
+    forms = [modal_form(m) for m in models]
+    for order in ([0, 1, 2], [2, 0, 1]):
+        got = variance_densities([forms[i] for i in order], GD0_C, band=BAND)
+        for i, g in zip(order, got, strict=True):
+            assert g.tobytes() == alone[i].tobytes(), (order, i)
+    stacked = variance_densities(forms, GD0_C, band=BAND)
+    for k in (1, 2):
+        model = models[k]
+        for row in live_outputs(model)[:3]:
+            ref = quad_variance(model, 1, row, GD0_C)
+            assert stacked[k][1, row] == pytest.approx(ref, rel=1e-4), (k, model.outputs[row])
