@@ -357,10 +357,37 @@ def test_chunked_tasks_give_the_points_of_one_task_per_setup(base: Any, tracks: 
     for size in (1, 3, len(items)):
         sweep.engine._TRIMS.clear()
         got = [vd for i in range(0, len(items), size)
-               for _, vd in sweep.density_chunk(items[i:i + size], SETTINGS, speeds)]
+               for _, vd, _ in sweep.density_chunk(items[i:i + size], SETTINGS, speeds)]
         for a, b in zip(alone, got, strict=True):
             for name, x in sweep.density_arrays(a).items():
                 assert x.tobytes() == sweep.density_arrays(b)[name].tobytes(), (size, name)
+
+
+def test_indices_integrated_in_the_workers_equal_those_of_their_densities(
+        base: Any, tracks: list[Any], tmp_path: Path) -> None:
+    """compute_points: the indices the workers return (``--jobs 2``), those computed in
+    process and those of points loaded from a store all equal index_from_density of
+    the returned density on each track, field for field."""
+    from aeroride_cli.analysis import index_from_density
+
+    data, src, _ = base
+    case = sweep.sweep_case(data, src, [("rear_gap", [4.0, 8.0]), ("front_spring", [130.0])])
+    cars = [case.reference.car, *(v.car for v in case.variants)]
+    speeds = analysis_speeds(SETTINGS, tuple(tracks), half_step=True)
+    store = sweep.PointStore(tmp_path / "pts")
+    runs = [sweep.compute_points(cars, SETTINGS, speeds, tracks=tracks, n_jobs=jobs,
+                                 store=st)
+            for jobs, st in ((1, None), (2, None), (1, store), (1, store))]
+    assert runs[3][2].reused == len(cars)                      # the last from the store
+    for densities, indices, _ in runs:
+        for vd, idx in zip(densities, indices, strict=True):
+            assert len(idx) == len(tracks)
+            for t, got in zip(tracks, idx, strict=True):
+                _assert_same_fields(got, index_from_density(vd, t))
+    for _, indices, _ in runs[1:]:                              # same numbers every way
+        for xa, xb in zip(runs[0][1], indices, strict=True):
+            for a, b in zip(xa, xb, strict=True):
+                _assert_same_fields(a, b)
 
 
 def test_chunk_size_from_the_cost_and_the_balance() -> None:

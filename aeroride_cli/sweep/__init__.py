@@ -6,8 +6,11 @@ so that nothing is done twice:
 
 - **Once per car, not per track.** Each variant's variance density is computed once
   (:func:`aeroride_cli.analysis.variance_density_at`) on the analysis speeds of *all*
-  the tracks, and integrated for each track afterwards
+  the tracks, and integrated for each track next to it, in the worker
   (:func:`aeroride_cli.analysis.index_from_density`, cheap).
+- **Setups stacked.** A worker computes up to 16 setups at a time as one stack of
+  speeds (:func:`aeroride_cli.analysis.variance_densities_at`): each setup gets bit
+  for bit the numbers it gets alone, in fewer, larger array operations.
 - **Once per distinct car.** Variants are identified by a hash of the SI car, the
   analysis settings, the speeds and the code of the model (:func:`point_key`); equal
   variants (a swept value equal to the baseline value, the same car in two batch
@@ -53,6 +56,7 @@ from aeroride_cli.sweep.engine import (
     PointStats,
     chunk_size,
     compute_densities,
+    compute_points,
     density_chunk,
     density_worker,
     speed_chunks,
@@ -137,6 +141,7 @@ __all__ = [
     "build_variant",
     "chunk_size",
     "compute_densities",
+    "compute_points",
     "default_values",
     "density_arrays",
     "density_chunk",

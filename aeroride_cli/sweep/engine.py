@@ -18,9 +18,11 @@ from dataclasses import dataclass
 import numpy as np
 
 from aeroride_cli.analysis import (
+    IndexResult,
     VarianceDensity,
     analysis_speeds,
     concat_densities,
+    index_from_density,
     variance_densities_at,
     variance_density_at,
 )
@@ -31,7 +33,7 @@ from aeroride_cli.pool import AUTO_PARALLEL_SPEEDS, effective_jobs
 from aeroride_cli.sweep.store import PointStore, point_key
 
 __all__ = ["AUTO_PARALLEL_SPEEDS", "SPEED_CHUNK", "PointStats", "chunk_size",
-           "compute_densities", "density_chunk", "density_worker", "speed_chunks",
+           "compute_densities", "compute_points", "density_chunk", "density_worker", "speed_chunks",
            "variance_density_parallel"]
 
 #: Speeds per chunk when a single car's grid is split over workers.
@@ -148,13 +150,20 @@ def _points(items: Sequence[tuple[str, Car]], settings: Settings, speeds: np.nda
         yield from ((k, vd) for (k, _), vd in zip(stack, densities, strict=True))
 
 
+#: A computed point: its key, its density and its indices on the tracks asked for.
+Point = tuple[str, VarianceDensity, tuple[IndexResult, ...]]
+
+
 def density_chunk(items: Sequence[tuple[str, Car]], settings: Settings, speeds: np.ndarray,
-                  keep_trim: bool = True) -> list[tuple[str, VarianceDensity]]:
+                  keep_trim: bool = True, tracks: Sequence[Track] = (),
+                  road_class: str | None = None) -> list[Point]:
     """The work of a chunk of points: one task of a parallel sweep (top-level, pure).
 
     Each point is computed exactly as :func:`density_worker` computes it (trims shared
     only where they are bit-identical), so the result does not depend on how the
-    points are chunked.
+    points are chunked. The indices on ``tracks`` are integrated here too
+    (:func:`aeroride_cli.analysis.index_from_density`), in the worker rather than in
+    the main process after the last point.
 
     Parameters
     ----------
@@ -165,8 +174,22 @@ def density_chunk(items: Sequence[tuple[str, Car]], settings: Settings, speeds: 
     keep_trim : bool
         Return the operating points (plots and saved points need them; tables do not,
         and they are most of the bytes sent back).
+    tracks : sequence of Track
+        Tracks whose indices to integrate (none: an empty tuple per point).
+    road_class : str, optional
+        ISO 8608 class overriding the tracks'.
+
+    Returns
+    -------
+    list of (key, VarianceDensity, tuple of IndexResult)
     """
-    return list(_points(items, settings, speeds, keep_trim))
+    return [_with_indices(k, vd, tracks, road_class)
+            for k, vd in _points(items, settings, speeds, keep_trim)]
+
+
+def _with_indices(key: str, vd: VarianceDensity, tracks: Sequence[Track],
+                  road_class: str | None) -> Point:
+    return key, vd, tuple(index_from_density(vd, t, road_class) for t in tracks)
 
 
 @dataclass(frozen=True)
@@ -210,12 +233,14 @@ def _chunks(todo: Sequence[tuple[str, Car]], size: int) -> list[list[tuple[str, 
 
 
 def _execute(todo: Sequence[tuple[str, Car]], settings: Settings, speeds: np.ndarray,
-             n_jobs: int, backend: str, scheduler: str | None, keep_trim: bool = True
-             ) -> Iterator[tuple[str, VarianceDensity]]:
+             n_jobs: int, backend: str, scheduler: str | None, keep_trim: bool = True,
+             tracks: Sequence[Track] = (), road_class: str | None = None
+             ) -> Iterator[Point]:
     """Run the worker on every point, yielding results as they complete (a chunk's
     points together, as the chunk returns)."""
     if not todo:
         return
+    tracks = tuple(tracks)
     if backend == "dask":
         from aeroride_cli.dask_backend import dask_client
 
@@ -225,7 +250,8 @@ def _execute(todo: Sequence[tuple[str, Car]], settings: Settings, speeds: np.nda
             workers = max(1, len(client.scheduler_info().get("workers", {})))
             size = chunk_size(len(todo), int(speeds.size), workers)
             futures = client.map(density_chunk, _chunks(todo, size), settings=settings,
-                                 speeds=speeds, keep_trim=keep_trim, pure=False)
+                                 speeds=speeds, keep_trim=keep_trim, tracks=tracks,
+                                 road_class=road_class, pure=False)
             for fut in as_completed(futures):
                 yield from fut.result()
         return
@@ -233,7 +259,8 @@ def _execute(todo: Sequence[tuple[str, Car]], settings: Settings, speeds: np.nda
         raise InputError(f"unknown backend {backend!r} (loky or dask)", key="--backend")
     jobs = effective_jobs(n_jobs, len(todo), int(speeds.size))
     if jobs == 1:
-        yield from _points(todo, settings, speeds, keep_trim)
+        for k, vd in _points(todo, settings, speeds, keep_trim):
+            yield _with_indices(k, vd, tracks, road_class)
         return
     from concurrent.futures import FIRST_COMPLETED, wait
 
@@ -241,7 +268,7 @@ def _execute(todo: Sequence[tuple[str, Car]], settings: Settings, speeds: np.nda
 
     ex = executor(jobs)
     size = chunk_size(len(todo), int(speeds.size), jobs)
-    pending = {ex.submit(density_chunk, c, settings, speeds, keep_trim)
+    pending = {ex.submit(density_chunk, c, settings, speeds, keep_trim, tracks, road_class)
                for c in _chunks(todo, size)}
     try:
         while pending:
@@ -262,12 +289,45 @@ def compute_densities(cars: Sequence[Car], settings: Settings, speeds: np.ndarra
                       ) -> tuple[list[VarianceDensity], PointStats]:
     """Variance densities of cars at the given speeds, each distinct car once.
 
+    :func:`compute_points` without tracks; the parameters are its own.
+
+    Returns
+    -------
+    densities : list of VarianceDensity
+        Aligned with ``cars``.
+    stats : PointStats
+    """
+    densities, _, stats = compute_points(
+        cars, settings, speeds, n_jobs=n_jobs, backend=backend, scheduler=scheduler,
+        store=store, fresh=fresh, on_start=on_start, on_point=on_point, keep_trim=keep_trim)
+    return densities, stats
+
+
+def compute_points(cars: Sequence[Car], settings: Settings, speeds: np.ndarray, *,
+                   tracks: Sequence[Track] = (), road_class: str | None = None,
+                   n_jobs: int = 0, backend: str = "loky", scheduler: str | None = None,
+                   store: PointStore | None = None, fresh: bool = False,
+                   on_start: Callable[[int, int], None] | None = None,
+                   on_point: Callable[[], None] | None = None,
+                   keep_trim: bool = True,
+                   ) -> tuple[list[VarianceDensity], list[tuple[IndexResult, ...]], PointStats]:
+    """Variance densities of cars at the given speeds, each distinct car once, and
+    their indices on the tracks.
+
+    The indices of computed points are integrated by the workers, next to the
+    densities; those of points loaded from the ``store``, here.
+
     Parameters
     ----------
     cars : sequence of Car
     settings : Settings
     speeds : numpy.ndarray
         Analysis speeds of all the tracks. [m/s]
+    tracks : sequence of Track
+        Tracks to integrate each density over
+        (:func:`aeroride_cli.analysis.index_from_density`).
+    road_class : str, optional
+        ISO 8608 class overriding the tracks'.
     n_jobs : int
         Worker processes: 1 runs in process, -1 all cores, 0 auto (in process for a
         small sweep, see :data:`AUTO_PARALLEL_SPEEDS`, else all cores). With dask, 0
@@ -290,6 +350,8 @@ def compute_densities(cars: Sequence[Car], settings: Settings, speeds: np.ndarra
     -------
     densities : list of VarianceDensity
         Aligned with ``cars``.
+    indices : list of tuple of IndexResult
+        Aligned with ``cars``, one per track.
     stats : PointStats
 
     Raises
@@ -298,26 +360,31 @@ def compute_densities(cars: Sequence[Car], settings: Settings, speeds: np.ndarra
         When a worker process dies; saved points are kept for a re-run.
     """
     speeds = np.asarray(speeds, dtype=np.float64)
+    tracks = tuple(tracks)
     keys = [point_key(c, settings, speeds) for c in cars]
     unique: dict[str, Car] = {}
     for k, c in zip(keys, cars, strict=True):
         unique.setdefault(k, c)
     done: dict[str, VarianceDensity] = {}
+    indices: dict[str, tuple[IndexResult, ...]] = {}
     if store is not None and not fresh:
         for k in unique:
             vd = store.load(k, speeds)
             if vd is not None:
                 done[k] = vd
+                indices[k] = _with_indices(k, vd, tracks, road_class)[2]
     reused = len(done)
     todo = [(k, c) for k, c in unique.items() if k not in done]
     if on_start is not None:
         on_start(len(todo), reused)
     try:
         keep = keep_trim or store is not None
-        for k, vd in _execute(todo, settings, speeds, n_jobs, backend, scheduler, keep):
+        for k, vd, idx in _execute(todo, settings, speeds, n_jobs, backend, scheduler, keep,
+                                   tracks, road_class):
             if store is not None:
                 store.save(k, vd)
             done[k] = vd
+            indices[k] = idx
             if on_point is not None:
                 on_point()
     except Exception as exc:
@@ -328,4 +395,5 @@ def compute_densities(cars: Sequence[Car], settings: Settings, speeds: np.ndarra
             raise ComputationError(f"a worker process died ({exc.__class__.__name__})"
                                    f"{saved}") from None
         raise
-    return [done[k] for k in keys], PointStats(len(unique), len(todo), reused)
+    return ([done[k] for k in keys], [indices[k] for k in keys],
+            PointStats(len(unique), len(todo), reused))

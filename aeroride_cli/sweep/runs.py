@@ -14,12 +14,11 @@ from aeroride_cli.analysis import (
     IndexResult,
     VarianceDensity,
     analysis_speeds,
-    index_from_density,
     normalise,
 )
 from aeroride_cli.errors import InputError
 from aeroride_cli.model.car import Car, Settings, Track
-from aeroride_cli.sweep.engine import PointStats, compute_densities
+from aeroride_cli.sweep.engine import PointStats, compute_points
 from aeroride_cli.sweep.variants import (
     Variant,
     build_variant,
@@ -95,7 +94,7 @@ def run_cases(cases: Sequence[Case], settings: Settings, tracks: Sequence[Track]
     full_grid : bool
         Also the speeds outside the tracks' ranges (for plots over the whole range).
     **compute
-        Passed to :func:`~aeroride_cli.sweep.engine.compute_densities` (``n_jobs``,
+        Passed to :func:`~aeroride_cli.sweep.engine.compute_points` (``n_jobs``,
         ``backend``, ``scheduler``, ``store``, ``fresh``, ``on_start``, ``on_point``).
 
     Returns
@@ -110,21 +109,22 @@ def run_cases(cases: Sequence[Case], settings: Settings, tracks: Sequence[Track]
     for c in cases:
         cars.append(c.reference.car)
         cars.extend(v.car for v in c.variants)
-    densities, stats = compute_densities(cars, settings, speeds, **compute)
-    road = settings.road_class
+    densities, indices, stats = compute_points(cars, settings, speeds, tracks=tracks,
+                                               road_class=settings.road_class, **compute)
     out = []
     pos = 0
     for c in cases:
         ref_vd = densities[pos]
         var_vds = densities[pos + 1:pos + 1 + len(c.variants)]
+        ref_idx = list(indices[pos])
+        var_idx = indices[pos + 1:pos + 1 + len(c.variants)]
         pos += 1 + len(c.variants)
-        ref_idx = [index_from_density(ref_vd, t, road) for t in tracks]
         rows: list[tuple[Variant, IndexResult]] = []
         if c.include_reference:
             rows += [(c.reference, normalise(r, r)) for r in ref_idx]
-        for v, vd in zip(c.variants, var_vds, strict=True):
-            for t, r in zip(tracks, ref_idx, strict=True):
-                rows.append((v, normalise(index_from_density(vd, t, road), r)))
+        for v, idx in zip(c.variants, var_idx, strict=True):
+            for got, r in zip(idx, ref_idx, strict=True):
+                rows.append((v, normalise(got, r)))
         dens = ((c.reference, ref_vd), *zip(c.variants, var_vds, strict=True))
         out.append(CaseResult(c, tuple(rows), tuple(dens), tuple(ref_idx)))
     return SweepRun(tuple(out), tracks, speeds, stats)
