@@ -13,7 +13,6 @@ for a computation that failed.
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -21,9 +20,10 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from aeroride_cli import analysis
-from aeroride_cli.analysis import FrequencyResponse, IndexResult, ModesResult, VarianceDensity
+from aeroride_cli.analysis import FrequencyResponse, ModesResult
 from aeroride_cli.model.car import Car, Settings, Track
 from aeroride_cli.model.trim import TrimResult
+from aeroride_cli.single import PmiResult
 from aeroride_cli.units import KMH
 
 if TYPE_CHECKING:
@@ -92,49 +92,54 @@ def modes(car: Car, settings: Settings | None = None) -> ModesResult:
     return analysis.modes(car, settings or Settings())
 
 
-def response(car: Car, speeds: ArrayLike, settings: Settings | None = None
-             ) -> FrequencyResponse:
-    """Frequency response per metre of road at the given speeds. [m/s]"""
+def response(car: Car, speeds: ArrayLike, settings: Settings | None = None,
+             frequency: ArrayLike | None = None) -> FrequencyResponse:
+    """Frequency response per metre of road at the given speeds [m/s], at the given
+    frequencies [Hz] (default: 600 log-spaced over the settings' band)."""
     return analysis.response(car, np.atleast_1d(np.asarray(speeds, dtype=float)),
-                             settings or Settings())
-
-
-@dataclass(frozen=True)
-class PmiResult:
-    """The index of a car on a track and the variance density it integrates.
-
-    Attributes
-    ----------
-    index : IndexResult
-        PMI, ABI and completeness (normalised when a baseline was given).
-    density : VarianceDensity
-        The car's variance density vs speed.
-    baseline : VarianceDensity or None
-        The baseline's, when given.
-    """
-
-    index: IndexResult
-    density: VarianceDensity
-    baseline: VarianceDensity | None = None
-
-    @property
-    def pmi(self) -> float | None:
-        """Pitch moment index (None when incomplete). [N^2 m^2 m/s]"""
-        return self.index.pmi
+                             settings or Settings(),
+                             frequency=None if frequency is None else np.asarray(frequency))
 
 
 def pmi(car: Car, track: Track, settings: Settings | None = None,
-        baseline: Car | None = None) -> PmiResult:
-    """Pitch moment index (and ABI) of a car on a track, normalised to ``baseline``."""
-    s = settings or Settings()
-    vd = analysis.variance_density(car, s, (track,))
-    index = analysis.index_from_density(vd, track, s.road_class)
-    vd_base = None
-    if baseline is not None:
-        vd_base = analysis.variance_density(baseline, s, (track,))
-        index = analysis.normalise(
-            index, analysis.index_from_density(vd_base, track, s.road_class))
-    return PmiResult(index, vd, vd_base)
+        baseline: Car | None = None, *, n_jobs: int = 1, backend: str = "loky",
+        scheduler: str | None = None, full_grid: bool = False) -> PmiResult:
+    """Pitch moment index (and ABI) of a car on a track, normalised to ``baseline``;
+    what ``aeroride pmi`` computes and prints.
+
+    Parameters
+    ----------
+    car, track : Car, Track
+    settings : Settings, optional
+    baseline : Car, optional
+        The car to normalise to (``--baseline``).
+    n_jobs : int
+        Worker processes: 1 in process, -1 all cores, 0 auto; the numbers do not depend
+        on it.
+    backend : {'loky', 'dask'}
+    scheduler : str, optional
+        ``tcp://HOST:PORT`` of a dask.distributed scheduler (backend 'dask').
+    full_grid : bool
+        Evaluate the density over the whole 0-``max_speed`` grid (as ``--out`` does for
+        its plots), not only the speeds the index needs.
+
+    Returns
+    -------
+    PmiResult
+        ``.index`` (PMI, ABI, completeness, normalised values), ``.density``,
+        ``.baseline`` and ``.baseline_index``, ``.time_weighted`` (a logged lap) and
+        ``.warnings``.
+
+    Raises
+    ------
+    ComputationError
+        When the car or the baseline has fewer than two valid speeds on the track, or
+        the baseline's index is incomplete.
+    """
+    from aeroride_cli.single import pmi_run
+
+    return pmi_run(car, track, settings or Settings(), baseline, n_jobs=n_jobs,
+                   backend=backend, scheduler=scheduler, full_grid=full_grid)
 
 
 def _track(track: str | Path | Track) -> Track:

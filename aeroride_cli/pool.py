@@ -13,13 +13,17 @@ import importlib
 import os
 from typing import Any
 
-__all__ = ["AUTO_PARALLEL_SPEEDS", "IDLE_TIMEOUT", "THREAD_ENV", "cores", "effective_jobs",
-           "executor", "start_workers"]
+__all__ = ["AUTO_PARALLEL_SPEEDS", "IDLE_TIMEOUT", "ONE_CAR_PARALLEL_SPEEDS", "THREAD_ENV",
+           "cores", "effective_jobs", "executor", "start_workers"]
 
 #: With ``n_jobs=0`` (auto) a sweep runs in process below this many speeds in total
 #: (setups to compute x analysis speeds, about 0.2 ms each): starting worker
 #: processes would cost more than it saves. Above it, all cores.
 AUTO_PARALLEL_SPEEDS = 10_000
+#: With ``n_jobs=0`` (auto) the index of one car (``aeroride pmi``) is computed in
+#: process below this many analysis speeds (over the car and its baseline), else on all
+#: cores.
+ONE_CAR_PARALLEL_SPEEDS = 4_000
 
 #: Seconds an idle worker waits for work before it exits.
 IDLE_TIMEOUT = 300

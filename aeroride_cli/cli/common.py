@@ -25,6 +25,7 @@ from typing import TYPE_CHECKING, Annotated, Any, TypeVar
 import typer
 
 from aeroride_cli.errors import AeroRideError, InputError
+from aeroride_cli.pool import ONE_CAR_PARALLEL_SPEEDS
 from aeroride_cli.units import KMH
 
 if TYPE_CHECKING:
@@ -45,9 +46,9 @@ __all__ = [
 ROAD_CLASSES = "ABCDEFGH"
 #: Most speeds allowed on the analysis grid (at the given step), against runaway memory.
 MAX_GRID_SPEEDS = 20_000
-#: With ``--jobs 0`` (auto) the work runs in process below this many analysis speeds
-#: (worker start-up would cost more than it saves); above it all cores are used.
-AUTO_PARALLEL_SPEEDS = 4_000
+#: With ``--jobs 0`` (auto) ``aeroride pmi`` runs in process below this many analysis
+#: speeds (worker start-up would cost more than it saves); above it all cores are used.
+AUTO_PARALLEL_SPEEDS = ONE_CAR_PARALLEL_SPEEDS
 DEBUG_ENV = "AERORIDE_DEBUG"
 #: A ``--scheduler`` address of a dask.distributed scheduler.
 SCHEDULER = re.compile(r"^(tcp|tls)://[^\s:/]+:\d{1,5}$")

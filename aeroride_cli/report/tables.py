@@ -25,6 +25,7 @@ from aeroride_cli.analysis import (
     FLOOR_CONTACT,
     NON_FINITE,
     NOT_CONVERGED,
+    TIME_WEIGHTED,
     TYRE_LIFT,
     UNSTABLE,
 )
@@ -37,6 +38,7 @@ if TYPE_CHECKING:
     from aeroride_cli.analysis import FrequencyResponse, IndexResult, ModesResult, VarianceDensity
     from aeroride_cli.model.car import Settings
     from aeroride_cli.model.trim import TrimResult
+    from aeroride_cli.single import PmiResult
 
 __all__ = [
     "CSV_FLOAT_FORMAT",
@@ -47,6 +49,7 @@ __all__ = [
     "kmh",
     "modes_table",
     "pmi_dict",
+    "pmi_document",
     "pmi_summary_table",
     "pmi_warnings",
     "response_column",
@@ -570,6 +573,39 @@ def pmi_dict(index: IndexResult, settings: Settings, *, setup: str | None = None
     return json_safe(doc)  # type: ignore[no-any-return]
 
 
+def pmi_document(result: PmiResult, settings: Settings, *, setup: str | None = None,
+                 track_file: str | None = None, warnings: Sequence[str] = ()
+                 ) -> dict[str, Any]:
+    """The whole ``aeroride pmi`` JSON document of a :class:`~aeroride_cli.single.PmiResult`.
+
+    :func:`pmi_dict` of its index (with ``baseline``, the baseline car's name, when it
+    was normalised), the ``measured_data`` of a car built from measured data, and with a
+    logged lap the time-weighted indices (:data:`~aeroride_cli.analysis.TIME_WEIGHTED`,
+    null when the index is incomplete; with a baseline their ``*_normalised`` ratios)
+    and ``lap_time_s``.
+
+    Parameters
+    ----------
+    warnings : sequence of str
+        Warnings placed before the result's own (:attr:`PmiResult.warnings`) and the
+        index's (the physical sanity warnings of the setups).
+    """
+    base = result.baseline_index
+    doc = pmi_dict(result.index, settings, setup=setup, track_file=track_file,
+                   baseline=base.car if base is not None else None,
+                   warnings=[*warnings, *result.warnings])
+    if result.measured_data:
+        doc["measured_data"] = result.measured_data
+    if result.time_weighted is not None:
+        index = result.index
+        doc.update({k: index.metric(k) for k in TIME_WEIGHTED})
+        if base is not None:
+            doc.update({f"{k}_normalised": index.metric(f"{k}_normalised")
+                        for k in TIME_WEIGHTED})
+        doc["lap_time_s"] = index.lap_time
+    return doc
+
+
 _SUMMARY_KEYS: tuple[str, ...] = (
     "car", "track", "baseline", "speed_range_kmh", "road_class", "complete", "coverage", "pmi",
     "abi", "pmi_half_step", "abi_half_step", "pmi_partial", "abi_partial", "pmi_normalised",
@@ -586,7 +622,9 @@ def pmi_summary_table(doc: Mapping[str, Any]) -> pd.DataFrame:
     (``pmi_normalised``, ``abi_normalised``), ``grid_dependent``, ``n_unstable``,
     ``n_floor_contact``, ``n_excluded``, ``unstable_speeds`` (ranges, e.g.
     ``180-216 km/h``), ``excluded_speeds`` (reasons and ranges, e.g. ``floor contact at
-    200-216 km/h``), empty when there are none.
+    200-216 km/h``), empty when there are none; then the road-holding metrics and, for
+    a document of a track with a logged lap (:func:`pmi_document`), the time-weighted
+    indices and their ratios (empty when null).
     """
     import pandas as pd
 
@@ -606,6 +644,9 @@ def pmi_summary_table(doc: Mapping[str, Any]) -> pd.DataFrame:
     from aeroride_cli.report import roadholding
 
     row.update(roadholding.summary_columns(doc))
+    for key in (*TIME_WEIGHTED, *(f"{k}_normalised" for k in TIME_WEIGHTED)):
+        if key in doc:
+            row[key] = math.nan if doc[key] is None else doc[key]
     return pd.DataFrame([row])
 
 
