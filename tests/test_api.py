@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import math
 import os
 import re
 from pathlib import Path
@@ -36,8 +37,80 @@ def test_pmi_equals_the_command() -> None:
     doc = json.loads(r.stdout)
     res = api.pmi(api.load_car(), api.load_track("circuit1"), api.settings(speed_step=10 / 3.6))
     assert res.index.complete
-    assert res.pmi == pytest.approx(doc["pmi"], rel=1e-9)
-    assert res.index.abi == pytest.approx(doc["abi"], rel=1e-9)
+    assert res.pmi == doc["pmi"]
+    assert res.index.abi == doc["abi"]
+
+
+#: Numbers of the ``aeroride pmi`` JSON that are SI fields of the index as they are.
+SI_KEYS = ("pmi", "abi", "pmi_half_step", "abi_half_step", "pmi_partial", "abi_partial",
+           "pmi_normalised", "abi_normalised", "coverage", "pmi_time_weighted",
+           "abi_time_weighted", "cpl_variation_front_time_weighted",
+           "cpl_variation_rear_time_weighted", "pmi_time_weighted_normalised",
+           "abi_time_weighted_normalised", "cpl_variation_front_time_weighted_normalised",
+           "cpl_variation_rear_time_weighted_normalised")
+
+
+@pytest.mark.parametrize(("car", "track", "jobs"), [
+    ("setups/f3-measured.yaml", "tracks/example-lap.yaml", "2"),
+    ("tests/data/stall_car.yaml", "circuit1", "1"),
+])
+def test_pmi_json_is_the_api_result(car: str, track: str, jobs: str) -> None:
+    """Every number of ``aeroride pmi --format json`` (a measured car against the bundled
+    baseline, on a logged lap with two worker processes; the stall car, flagged unstable)
+    is the one ``api.pmi`` returns for the same inputs, exactly: the index and its
+    ratios, the time-weighted values, the excluded and unstable speeds, the density; and
+    the whole document is the API result's (``tables.pmi_document``)."""
+    from aeroride_cli.report import tables
+
+    root = Path(__file__).parents[1]
+    track = str(root / track) if track.endswith(".yaml") else track
+    r = CliRunner().invoke(app, ["pmi", str(root / car), "--track", track,
+                                 "--baseline", "f3-baseline", "--speed-step", "10",
+                                 "--jobs", jobs, "--format", "json"],
+                           env={**os.environ, "AERORIDE_DEBUG": ""})
+    assert r.exit_code == 0, r.output
+    doc = json.loads(r.stdout)
+    s = api.settings(speed_step=10 / 3.6)
+    res = api.pmi(api.load_car(root / car), api.load_track(track), s,
+                  baseline=api.load_car())
+    index = res.index
+    for key in SI_KEYS:
+        if key in doc:
+            assert getattr(index, key) == doc[key], key
+    assert ("pmi_time_weighted" in doc) == (res.time_weighted is not None)
+    assert index.lap_time == doc.get("lap_time_s")
+    assert [v * 3.6 for v in index.unstable_speeds] == pytest.approx(
+        doc["unstable_speeds_kmh"], rel=1e-12)
+    assert [(v * 3.6, why) for v, why in index.excluded_speeds] == [
+        (pytest.approx(e["speed_kmh"], rel=1e-12), e["reason"])
+        for e in doc["excluded_speeds_kmh"]]
+    assert [row["pitch_moment_var"] for row in doc["variance_density"]] == [
+        None if not math.isfinite(x) else x for x in index.pitch_moment_var]
+    assert res.baseline_index is not None and doc["baseline"] == res.baseline_index.car
+    # the warnings the command adds before the result's own: the setups' sanity checks
+    own = len(doc["warnings"]) - len(res.warnings) - len(tables.pmi_warnings(index))
+    assert own >= 0
+    want = tables.pmi_document(res, s, setup=doc["setup"], track_file=doc["track_file"],
+                               warnings=doc["warnings"][:own])
+    assert json.loads(tables.to_json(want)) == doc
+
+
+def test_pmi_failure_is_the_commands(tmp_path: Path) -> None:
+    """A car without two valid speeds on the track: api.pmi raises the ComputationError
+    whose message ``aeroride pmi`` prints with exit status 1."""
+    from aeroride_cli.errors import ComputationError
+
+    setup = tmp_path / "floor.yaml"
+    text = (Path(__file__).parents[1] / "setups" / "f3-baseline.yaml").read_text()
+    setup.write_text(re.sub(r"(static_ride_height:.*\n\s+front:) [0-9.]+(.*\n\s+rear:) [0-9.]+",
+                            r"\1 0.5\2 0.5", text), encoding="utf-8")
+    r = CliRunner().invoke(app, ["pmi", str(setup), "--speed-step", "10", "-j", "1"])
+    assert r.exit_code == 1
+    with pytest.raises(ComputationError) as err:
+        api.pmi(api.load_car(setup), api.load_track("circuit1"),
+                api.settings(speed_step=10 / 3.6))
+    assert "fewer than two valid speeds" in str(err.value)
+    assert str(err.value).split(":")[0] in r.stderr
 
 
 def test_table_and_figure_of_each_result() -> None:

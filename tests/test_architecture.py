@@ -188,3 +188,22 @@ def test_no_module_uses_another_modules_private_names(graph: dict[str, Module]) 
     shares is public (no leading underscore) and documented."""
     bad = [f"{m.name}:{p}" for m in graph.values() for p in m.private]
     assert bad == []
+
+
+#: The one-car commands compute nothing: they call the Python API and format its results.
+ONE_CAR_COMMANDS = f"{CLI}.single"
+#: What computes, and so what the one-car commands must not import.
+COMPUTING = (f"{PACKAGE}.model", f"{PACKAGE}.analysis", f"{PACKAGE}.sweep", f"{PACKAGE}.single",
+             f"{PACKAGE}.fit", "numpy", "scipy")
+
+
+def test_one_car_commands_only_call_the_api(graph: dict[str, Module]) -> None:
+    """``cli/single.py`` (trim, modes, response, pmi) imports nothing that computes (the
+    physics core, the analysis, the sweep engine, the one-car runs, the fits, NumPy,
+    SciPy), not even for annotations, and imports the Python API: the commands and
+    :mod:`aeroride_cli.api` give the same numbers by construction."""
+    mod = graph[ONE_CAR_COMMANDS]
+    bad = sorted(t for t in mod.imports
+                 if any(t == p or t.startswith(p + ".") for p in COMPUTING))
+    assert bad == []
+    assert f"{PACKAGE}.api" in mod.runtime
