@@ -730,7 +730,12 @@ def normalise(result: IndexResult, baseline: IndexResult) -> IndexResult:
 
 def pmi(car: Car, track: Track, settings: Settings, baseline: Car | None = None
         ) -> IndexResult:
-    """Pitch moment index of a car on a track, normalised to ``baseline`` if given."""
+    """Pitch moment index of a car on a track, normalised to ``baseline`` if given.
+
+    The index alone, from one unchunked :func:`variance_density`; ``aeroride pmi`` and
+    :func:`aeroride_cli.api.pmi` run :func:`aeroride_cli.single.pmi_run` (chunked
+    density, checks, warnings), whose numbers can differ from these in the last bits.
+    """
     road = settings.road_class
     res = index_from_density(variance_density(car, settings, (track,)), track, road)
     if baseline is not None:

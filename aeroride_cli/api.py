@@ -3,7 +3,9 @@
 Every argument and result is SI (m, m/s, N, Hz) unless its name carries another unit.
 Results are the library's frozen dataclasses; :func:`table` turns one into a pandas
 table in the file units of the command line (mm, km/h) and :func:`figure` into a
-matplotlib figure. A notebook-style example is in ``docs/api.md``.
+matplotlib figure. A notebook-style example is in ``docs/api.md``. The commands
+``aeroride trim``, ``modes``, ``response`` and ``pmi`` call these functions and only
+format what they return.
 
 Errors are raised, never turned into exit statuses: :class:`~aeroride_cli.errors.InputError`
 for bad input (naming the file and key), :class:`~aeroride_cli.errors.ComputationError`
