@@ -390,12 +390,46 @@ def test_indices_integrated_in_the_workers_equal_those_of_their_densities(
                 _assert_same_fields(a, b)
 
 
+@pytest.mark.parametrize("file", ["f3-baseline.yaml", "f3-measured.yaml"])
+def test_apply_changes_copies_the_changed_paths_and_leaves_the_setup_alone(file: str) -> None:
+    """apply_changes against a deep copy with the changes set (the definition): equal
+    mappings, for a nested key, two keys under one entry, a list entry and cm_scale
+    (every ``aero.cm`` coefficient; the measured car's map as fitted on load); the setup
+    mapping itself is unchanged and shares nothing that was changed."""
+    import copy
+
+    path = Path(__file__).resolve().parents[1] / "setups" / file
+    data = setup_to_dict(load_setup(path))         # the mapping a sweep varies
+    before = copy.deepcopy(data)
+    names = ["rear_gap", "rear_spring", "front.bump_stop.coefficients.1", "cm_scale"]
+    params = []
+    for n in names:
+        try:
+            params.append(sweep.resolve_param(n, data))
+        except InputError:
+            continue
+    assert len(params) >= 3
+    changes = [(p, sweep.param_value(data, p) * 1.1 + 0.5) for p in params]
+    got = sweep.apply_changes(data, changes)
+    want = copy.deepcopy(data)
+    for p, v in changes:
+        sweep.set_param(want, p, v)
+    assert got == want
+    assert data == before
+    assert got["rear"] is not data["rear"] and got["aero"] is not data["aero"]
+
+
 def test_chunk_size_from_the_cost_and_the_balance() -> None:
-    """About TASK_SECONDS of work per task, at least TASKS_PER_WORKER tasks per worker."""
+    """About TASK_SECONDS of work per task, at least TASKS_PER_WORKER tasks per worker,
+    whole stacks of STACK_SIZE setups above one stack."""
+    from aeroride_cli.sweep import engine
+
     n_speeds = 138
     per_task = sweep.TASK_SECONDS / (sweep.SPEED_COST * n_speeds)
-    assert sweep.chunk_size(1000, n_speeds, 2) == int(np.ceil(per_task))
-    assert 10 <= sweep.chunk_size(1000, n_speeds, 2) <= 40      # tens per task
+    size = sweep.chunk_size(1000, n_speeds, 2)
+    assert size % engine.STACK_SIZE == 0
+    assert abs(size - per_task) <= engine.STACK_SIZE / 2
+    assert 10 <= size <= 40                                      # tens per task
     assert sweep.chunk_size(16, n_speeds, 2) == 2                # 8 tasks for 2 workers
     assert sweep.chunk_size(1, n_speeds, 2) == 1
 

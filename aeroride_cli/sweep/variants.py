@@ -8,7 +8,6 @@ PMI is exactly 1.
 
 from __future__ import annotations
 
-import copy
 import itertools
 import math
 from collections.abc import Mapping, Sequence
@@ -178,9 +177,21 @@ def soft_stiff_changes(setup: Mapping[str, Any]) -> tuple[tuple[Param, float], .
 
 def apply_changes(setup: Mapping[str, Any], changes: Sequence[tuple[Param, float]]
                   ) -> dict[str, Any]:
-    """A deep copy of a setup mapping with the changes applied in order (file units)."""
-    data = copy.deepcopy(dict(setup))
+    """A copy of a setup mapping with the changes applied in order (file units).
+
+    The dicts and lists on the changed key paths are copied (the whole ``aero`` entry
+    for ``cm_scale``); everything else is shared with ``setup``, which is not changed.
+    Copying only the paths keeps a sweep of thousands of variants from deep-copying
+    the whole setup (measured tables included) for each.
+    """
+    data = dict(setup)
     for p, v in changes:
+        node: Any = data
+        for part in p.path[:-1] if p.path else ("aero",):
+            child = node[part]
+            child = dict(child) if isinstance(child, dict) else list(child)
+            node[part] = child
+            node = child
         set_param(data, p, v)
     return data
 
