@@ -224,7 +224,8 @@ def _car_warnings(label: str, path: Path) -> list[str]:
 
 
 def _emit(fmt: Any, records: list[dict[str, Any]], columns: Sequence[str],
-          speed_text: list[tuple[str, str, str]], doc: Callable[[], dict[str, Any]],
+          speed_text: Callable[[], list[tuple[str, str, str]]],
+          doc: Callable[[], dict[str, Any]],
           table_columns: Sequence[str] | None = None) -> None:
     from aeroride_cli.cli import common as c
     from aeroride_cli.report import tables
@@ -236,7 +237,7 @@ def _emit(fmt: Any, records: list[dict[str, Any]], columns: Sequence[str],
         text = records_csv(records, columns)
     else:
         text = tables.to_text(records_frame(records, table_columns or columns, "table",
-                                            speed_text))
+                                            speed_text()))
     typer.echo(text, nl=False)
 
 
@@ -283,7 +284,7 @@ def _finish(fmt: Any, run: "SweepRun", records: list[dict[str, Any]], columns: S
     from aeroride_cli.cli import common as c
     from aeroride_cli.sweep import records as rec
 
-    _emit(fmt, records, columns, rec.speed_text(run), doc,
+    _emit(fmt, records, columns, lambda: rec.speed_text(run), doc,
           rec.table_columns(columns, rank_by, any(t.speed_trace for t in tracks)))
     if not quiet:
         c.report_written(outdir)

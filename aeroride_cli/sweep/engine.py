@@ -211,21 +211,25 @@ class PointStats:
     reused: int
 
 
-#: Measured cost of one setup at one analysis speed (trim, modes, integral), used to
-#: size the chunks. [s]
-SPEED_COST = 0.1e-3
+#: Measured cost of one setup at one analysis speed (trim, modes, integral, indices,
+#: stacked), used to size the chunks. [s]
+SPEED_COST = 0.06e-3
 #: Wanted duration of one task (a chunk of setups). [s]
-TASK_SECONDS = 0.5
+TASK_SECONDS = 0.25
 #: At least this many tasks per worker, so the workers finish together.
 TASKS_PER_WORKER = 4
 
 
 def chunk_size(n_points: int, n_speeds: int, workers: int) -> int:
     """Setups per task: about :data:`TASK_SECONDS` of work, and at least
-    :data:`TASKS_PER_WORKER` tasks per worker."""
+    :data:`TASKS_PER_WORKER` tasks per worker; above :data:`STACK_SIZE`, a multiple of
+    it (whole stacks)."""
     by_cost = math.ceil(TASK_SECONDS / (SPEED_COST * max(n_speeds, 1)))
     by_balance = math.ceil(n_points / (TASKS_PER_WORKER * max(workers, 1)))
-    return max(1, min(by_cost, by_balance))
+    size = max(1, min(by_cost, by_balance))
+    if size > STACK_SIZE:
+        size = STACK_SIZE * round(size / STACK_SIZE)
+    return size
 
 
 def _chunks(todo: Sequence[tuple[str, Car]], size: int) -> list[list[tuple[str, Car]]]:
