@@ -24,3 +24,7 @@ ALIAS_UNITS: dict[str, str] = {
     "front_spring": "N/mm", "rear_spring": "N/mm", "front_damping": "N s/m",
     "rear_damping": "N s/m", "front_tyre": "N/mm", "rear_tyre": "N/mm", "cm_scale": "-",
 }
+
+#: The bundled circuits a sweep, a batch manifest and the optimiser use when no track is
+#: given.
+DEFAULT_TRACKS = ("circuit1", "circuit2")

@@ -11,6 +11,7 @@ from typing import TYPE_CHECKING, Annotated, Any
 import typer
 
 from aeroride_cli.errors import ComputationError, InputError
+from aeroride_cli.params import DEFAULT_TRACKS
 
 if TYPE_CHECKING:
     from aeroride_cli.optimise import Problem, Run
@@ -19,7 +20,6 @@ if TYPE_CHECKING:
 __all__ = ["register", "OPTIMISE_FILES"]
 
 OPTIMISE_FILES = ("best.yaml", "optimise_history.csv", "optimise.json", "optimise.png")
-DEFAULT_TRACKS = ("circuit1", "circuit2")
 #: Columns of the people's table of the best setup, per track.
 BEST_COLUMNS = ("pmi_normalised", "abi_normalised", "cpl_variation_front_normalised",
                 "cpl_variation_rear_normalised", "min_clearance_front", "min_clearance_rear",

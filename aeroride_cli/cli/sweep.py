@@ -20,6 +20,7 @@ from typing import TYPE_CHECKING, Annotated, Any
 import typer
 
 from aeroride_cli.errors import AeroRideError, InputError
+from aeroride_cli.params import DEFAULT_TRACKS
 
 if TYPE_CHECKING:
     from aeroride_cli.model.car import Settings, Track
@@ -32,7 +33,6 @@ __all__ = ["BATCH_FILES", "SWEEP_FILES", "parse_param_options", "register"]
 SWEEP_FILES = ("sweep.csv", "sweep.json", "sweep_variance_density.png", "sweep_pmi.png",
                "sweep_aero.png", "sweep_pareto.png")
 BATCH_FILES = ("batch.csv", "batch.json", "batch_pmi.png")
-DEFAULT_TRACKS = ("circuit1", "circuit2")
 #: Exit status of an interrupted (Ctrl-C) sweep.
 INTERRUPTED = 130
 
