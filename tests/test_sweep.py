@@ -390,6 +390,34 @@ def test_indices_integrated_in_the_workers_equal_those_of_their_densities(
                 _assert_same_fields(a, b)
 
 
+def test_a_table_run_keeps_only_the_references_density_and_the_same_rows(
+        base: Any, tracks: list[Any]) -> None:
+    """run_cases(variant_densities=False), as a sweep without --out runs (the workers
+    send back only the indices, without their per-speed variances): the same rows,
+    every number, flag and speed list equal, as a run that keeps every density, in
+    process and with two workers; only the reference's density kept."""
+    data, src, _ = base
+    case = sweep.sweep_case(data, src, [("rear_gap", [4.0, 8.0]), ("rear_spring", [150.0])])
+    full = sweep.run_cases([case], SETTINGS, tracks, n_jobs=1)
+    assert len(full.cases[0].densities) == 1 + len(case.variants)
+    for jobs in (1, 2):
+        slim = sweep.run_cases([case], SETTINGS, tracks, n_jobs=jobs, variant_densities=False)
+        (res,) = slim.cases
+        assert [v for v, _ in res.densities] == [case.reference]
+        per_speed = ("pitch_moment_var", "aerobalance_var", "road_holding")
+        for (va, ia), (vb, ib) in zip(full.cases[0].rows, res.rows, strict=True):
+            assert va.spec == vb.spec
+            if vb is case.reference:
+                _assert_same_fields(ia, ib)
+                continue
+            assert ib.pitch_moment_var.size == 0 and ib.road_holding.tyre_load_front_var.size == 0
+            _assert_same_fields(dataclasses.replace(ia, **dict.fromkeys(per_speed)),
+                                dataclasses.replace(ib, **dict.fromkeys(per_speed)))
+            for m in ("cpli_front", "cpl_variation_rear", "min_clearance_front",
+                      "min_damping_ratio", "ride_height_rms_rear"):
+                assert ia.road_holding.metric(m) == ib.road_holding.metric(m), m
+
+
 @pytest.mark.parametrize("file", ["f3-baseline.yaml", "f3-measured.yaml"])
 def test_apply_changes_copies_the_changed_paths_and_leaves_the_setup_alone(file: str) -> None:
     """apply_changes against a deep copy with the changes set (the definition): equal

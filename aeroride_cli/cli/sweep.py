@@ -152,10 +152,11 @@ def _execute(cases: Sequence["Case"], settings: "Settings", tracks: Sequence["Tr
 
     store = PointStore(outdir.path / CHECKPOINT_DIR) if outdir is not None else None
     show = not quiet and sys.stderr.isatty()
-    # Without --out nothing plots the operating points: the workers send back only what
-    # the tables use.
+    # Without --out nothing plots the operating points or the variants' densities: the
+    # workers send back only what the tables use (the indices).
     compute: dict[str, Any] = {"n_jobs": jobs, "backend": engine, "scheduler": scheduler,
-                               "store": store, "fresh": fresh, "keep_trim": store is not None}
+                               "store": store, "fresh": fresh, "keep_trim": store is not None,
+                               "variant_densities": store is not None}
     try:
         if show:
             from rich.console import Console

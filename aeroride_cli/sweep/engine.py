@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Iterator, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -150,13 +150,15 @@ def _points(items: Sequence[tuple[str, Car]], settings: Settings, speeds: np.nda
         yield from ((k, vd) for (k, _), vd in zip(stack, densities, strict=True))
 
 
-#: A computed point: its key, its density and its indices on the tracks asked for.
-Point = tuple[str, VarianceDensity, tuple[IndexResult, ...]]
+#: A computed point: its key, its density (None when not asked for) and its indices on
+#: the tracks asked for.
+Point = tuple[str, VarianceDensity | None, tuple[IndexResult, ...]]
 
 
 def density_chunk(items: Sequence[tuple[str, Car]], settings: Settings, speeds: np.ndarray,
                   keep_trim: bool = True, tracks: Sequence[Track] = (),
-                  road_class: str | None = None) -> list[Point]:
+                  road_class: str | None = None, drop: frozenset[str] = frozenset()
+                  ) -> list[Point]:
     """The work of a chunk of points: one task of a parallel sweep (top-level, pure).
 
     Each point is computed exactly as :func:`density_worker` computes it (trims shared
@@ -178,18 +180,37 @@ def density_chunk(items: Sequence[tuple[str, Car]], settings: Settings, speeds: 
         Tracks whose indices to integrate (none: an empty tuple per point).
     road_class : str, optional
         ISO 8608 class overriding the tracks'.
+    drop : frozenset of str
+        Keys whose density is not sent back (None in its place), nor the per-speed
+        variances of their indices: a table needs only the numbers of the indices, and
+        the densities are most of the bytes.
 
     Returns
     -------
-    list of (key, VarianceDensity, tuple of IndexResult)
+    list of (key, VarianceDensity or None, tuple of IndexResult)
     """
-    return [_with_indices(k, vd, tracks, road_class)
+    return [_with_indices(k, vd, tracks, road_class, drop)
             for k, vd in _points(items, settings, speeds, keep_trim)]
 
 
 def _with_indices(key: str, vd: VarianceDensity, tracks: Sequence[Track],
-                  road_class: str | None) -> Point:
-    return key, vd, tuple(index_from_density(vd, t, road_class) for t in tracks)
+                  road_class: str | None, drop: frozenset[str] = frozenset()) -> Point:
+    indices = tuple(index_from_density(vd, t, road_class) for t in tracks)
+    if key in drop:
+        return key, None, tuple(_table_index(i) for i in indices)
+    return key, vd, indices
+
+
+def _table_index(index: IndexResult) -> IndexResult:
+    """``index`` without its per-speed variances (``pitch_moment_var``,
+    ``aerobalance_var`` and those of ``road_holding``, empty): what a table row needs,
+    about a third of the bytes. Every number, flag and speed list is kept."""
+    empty = np.empty(0)
+    rh = index.road_holding
+    if rh is not None:
+        rh = replace(rh, speed=empty, tyre_load_front_var=empty, tyre_load_rear_var=empty,
+                     ride_height_front_var=empty, ride_height_rear_var=empty)
+    return replace(index, pitch_moment_var=empty, aerobalance_var=empty, road_holding=rh)
 
 
 @dataclass(frozen=True)
@@ -236,10 +257,15 @@ def _chunks(todo: Sequence[tuple[str, Car]], size: int) -> list[list[tuple[str, 
     return [list(todo[i:i + size]) for i in range(0, len(todo), size)]
 
 
+def _chunk_drop(chunk: Sequence[tuple[str, Car]], drop: frozenset[str]) -> frozenset[str]:
+    """The keys of ``drop`` in ``chunk`` (what a task needs to know of it)."""
+    return frozenset(k for k, _ in chunk if k in drop)
+
+
 def _execute(todo: Sequence[tuple[str, Car]], settings: Settings, speeds: np.ndarray,
              n_jobs: int, backend: str, scheduler: str | None, keep_trim: bool = True,
-             tracks: Sequence[Track] = (), road_class: str | None = None
-             ) -> Iterator[Point]:
+             tracks: Sequence[Track] = (), road_class: str | None = None,
+             drop: frozenset[str] = frozenset()) -> Iterator[Point]:
     """Run the worker on every point, yielding results as they complete (a chunk's
     points together, as the chunk returns)."""
     if not todo:
@@ -253,9 +279,11 @@ def _execute(todo: Sequence[tuple[str, Car]], settings: Settings, speeds: np.nda
 
             workers = max(1, len(client.scheduler_info().get("workers", {})))
             size = chunk_size(len(todo), int(speeds.size), workers)
-            futures = client.map(density_chunk, _chunks(todo, size), settings=settings,
+            chunks = _chunks(todo, size)
+            futures = client.map(density_chunk, chunks, settings=settings,
                                  speeds=speeds, keep_trim=keep_trim, tracks=tracks,
-                                 road_class=road_class, pure=False)
+                                 road_class=road_class,
+                                 drop=[_chunk_drop(c, drop) for c in chunks], pure=False)
             for fut in as_completed(futures):
                 yield from fut.result()
         return
@@ -264,7 +292,7 @@ def _execute(todo: Sequence[tuple[str, Car]], settings: Settings, speeds: np.nda
     jobs = effective_jobs(n_jobs, len(todo), int(speeds.size))
     if jobs == 1:
         for k, vd in _points(todo, settings, speeds, keep_trim):
-            yield _with_indices(k, vd, tracks, road_class)
+            yield _with_indices(k, vd, tracks, road_class, drop)
         return
     from concurrent.futures import FIRST_COMPLETED, wait
 
@@ -272,7 +300,8 @@ def _execute(todo: Sequence[tuple[str, Car]], settings: Settings, speeds: np.nda
 
     ex = executor(jobs)
     size = chunk_size(len(todo), int(speeds.size), jobs)
-    pending = {ex.submit(density_chunk, c, settings, speeds, keep_trim, tracks, road_class)
+    pending = {ex.submit(density_chunk, c, settings, speeds, keep_trim, tracks, road_class,
+                         _chunk_drop(c, drop))
                for c in _chunks(todo, size)}
     try:
         while pending:
@@ -304,7 +333,8 @@ def compute_densities(cars: Sequence[Car], settings: Settings, speeds: np.ndarra
     densities, _, stats = compute_points(
         cars, settings, speeds, n_jobs=n_jobs, backend=backend, scheduler=scheduler,
         store=store, fresh=fresh, on_start=on_start, on_point=on_point, keep_trim=keep_trim)
-    return densities, stats
+    # every density is kept (no keep_density): none is None
+    return [vd for vd in densities if vd is not None], stats
 
 
 def compute_points(cars: Sequence[Car], settings: Settings, speeds: np.ndarray, *,
@@ -313,8 +343,9 @@ def compute_points(cars: Sequence[Car], settings: Settings, speeds: np.ndarray, 
                    store: PointStore | None = None, fresh: bool = False,
                    on_start: Callable[[int, int], None] | None = None,
                    on_point: Callable[[], None] | None = None,
-                   keep_trim: bool = True,
-                   ) -> tuple[list[VarianceDensity], list[tuple[IndexResult, ...]], PointStats]:
+                   keep_trim: bool = True, keep_density: Sequence[bool] | None = None,
+                   ) -> tuple[list[VarianceDensity | None], list[tuple[IndexResult, ...]],
+                              PointStats]:
     """Variance densities of cars at the given speeds, each distinct car once, and
     their indices on the tracks.
 
@@ -349,10 +380,14 @@ def compute_points(cars: Sequence[Car], settings: Settings, speeds: np.ndarray, 
     keep_trim : bool
         Keep the operating points of computed points (plots need them). Always kept
         with a ``store``: a saved point serves any later run.
+    keep_density : sequence of bool, optional
+        Per car, whether its density is wanted back (default all); a density not
+        wanted is None in the result and not sent back by the workers (a table needs
+        only the indices). Always kept with a ``store``.
 
     Returns
     -------
-    densities : list of VarianceDensity
+    densities : list of VarianceDensity or None
         Aligned with ``cars``.
     indices : list of tuple of IndexResult
         Aligned with ``cars``, one per track.
@@ -369,8 +404,11 @@ def compute_points(cars: Sequence[Car], settings: Settings, speeds: np.ndarray, 
     unique: dict[str, Car] = {}
     for k, c in zip(keys, cars, strict=True):
         unique.setdefault(k, c)
-    done: dict[str, VarianceDensity] = {}
+    done: dict[str, VarianceDensity | None] = {}
     indices: dict[str, tuple[IndexResult, ...]] = {}
+    wanted = {k for k, keep in zip(keys, keep_density or [True] * len(keys), strict=True)
+              if keep}
+    drop = frozenset(k for k in unique if k not in wanted) if store is None else frozenset()
     if store is not None and not fresh:
         for k in unique:
             vd = store.load(k, speeds)
@@ -384,8 +422,8 @@ def compute_points(cars: Sequence[Car], settings: Settings, speeds: np.ndarray, 
     try:
         keep = keep_trim or store is not None
         for k, vd, idx in _execute(todo, settings, speeds, n_jobs, backend, scheduler, keep,
-                                   tracks, road_class):
-            if store is not None:
+                                   tracks, road_class, drop):
+            if store is not None and vd is not None:
                 store.save(k, vd)
             done[k] = vd
             indices[k] = idx

@@ -60,7 +60,8 @@ class CaseResult:
         Per variant (the reference first if included), per track in order; each
         index normalised to the reference on the same track.
     densities : tuple of (Variant, VarianceDensity)
-        Per variant (reference first, always), for plots.
+        The reference's first, then the variants' (for plots; only the reference's
+        when the run was asked not to keep them, ``run_cases(variant_densities=False)``).
     references : tuple of IndexResult
         The reference's index on each track, in order (whether or not it has rows): an
         incomplete one leaves every normalised value of the case on that track None.
@@ -83,7 +84,8 @@ class SweepRun:
 
 
 def run_cases(cases: Sequence[Case], settings: Settings, tracks: Sequence[Track], *,
-              full_grid: bool = False, **compute: Any) -> SweepRun:
+              full_grid: bool = False, variant_densities: bool = True,
+              **compute: Any) -> SweepRun:
     """Compute every distinct car of the cases once and integrate it for each track.
 
     Parameters
@@ -93,6 +95,10 @@ def run_cases(cases: Sequence[Case], settings: Settings, tracks: Sequence[Track]
     tracks : sequence of Track
     full_grid : bool
         Also the speeds outside the tracks' ranges (for plots over the whole range).
+    variant_densities : bool
+        Keep the variants' variance densities in :attr:`CaseResult.densities` (the
+        plots need them, a table does not: without them the workers send back only the
+        indices). The references' densities are always kept.
     **compute
         Passed to :func:`~aeroride_cli.sweep.engine.compute_points` (``n_jobs``,
         ``backend``, ``scheduler``, ``store``, ``fresh``, ``on_start``, ``on_point``).
@@ -106,11 +112,14 @@ def run_cases(cases: Sequence[Case], settings: Settings, tracks: Sequence[Track]
         raise InputError("give at least one track", key="--track")
     speeds = analysis_speeds(settings, tracks, half_step=True, full_grid=full_grid)
     cars: list[Car] = []
+    keep: list[bool] = []
     for c in cases:
         cars.append(c.reference.car)
         cars.extend(v.car for v in c.variants)
+        keep += [True] + [variant_densities] * len(c.variants)
     densities, indices, stats = compute_points(cars, settings, speeds, tracks=tracks,
-                                               road_class=settings.road_class, **compute)
+                                               road_class=settings.road_class,
+                                               keep_density=keep, **compute)
     out = []
     pos = 0
     for c in cases:
@@ -125,7 +134,10 @@ def run_cases(cases: Sequence[Case], settings: Settings, tracks: Sequence[Track]
         for v, idx in zip(c.variants, var_idx, strict=True):
             for got, r in zip(idx, ref_idx, strict=True):
                 rows.append((v, normalise(got, r)))
-        dens = ((c.reference, ref_vd), *zip(c.variants, var_vds, strict=True))
+        if ref_vd is None:  # pragma: no cover - a reference's density is always kept
+            raise RuntimeError("the reference's density was not kept")
+        dens = ((c.reference, ref_vd),
+                *((v, vd) for v, vd in zip(c.variants, var_vds, strict=True) if vd is not None))
         out.append(CaseResult(c, tuple(rows), tuple(dens), tuple(ref_idx)))
     return SweepRun(tuple(out), tracks, speeds, stats)
 
