@@ -1,7 +1,10 @@
-"""Pydantic models of the setup and track files, in file units (docs/setup-format.md).
+"""Pydantic models of the setup, track and batch manifest files, in file units
+(docs/setup-format.md).
 
-The models only validate; SI conversion happens in :mod:`aeroride_cli.io`. Numbers are
-strict-ish: an ``int`` or ``float`` (never a bool or a string such as ``"12"``), finite.
+The models only validate; SI conversion happens in :mod:`aeroride_cli.io`, and the
+manifest's file paths, parameters, presets and gates are resolved by
+:func:`aeroride_cli.sweep.load_manifest`. Numbers are strict-ish: an ``int`` or
+``float`` (never a bool or a string such as ``"12"``), finite.
 :func:`format_validation_error` turns a pydantic ``ValidationError`` into the one-line
 message of an :class:`~aeroride_cli.errors.InputError`.
 """
@@ -11,7 +14,7 @@ from __future__ import annotations
 import difflib
 import math
 import reprlib
-from typing import Annotated, Any, Literal
+from typing import Annotated, Any, Literal, TypeGuard
 
 from pydantic import (
     BaseModel,
@@ -30,6 +33,10 @@ __all__ = [
     "AeroModel",
     "AxleModel",
     "BumpStopModel",
+    "ManifestCarModel",
+    "ManifestModel",
+    "ManifestSettingsModel",
+    "ManifestSweepModel",
     "Poly2Model",
     "RideHeightsModel",
     "SetupModel",
@@ -38,6 +45,9 @@ __all__ = [
     "MAX_TRACK_SPEED_KMH",
     "MAX_MAGNITUDE",
     "MIN_MAGNITUDE",
+    "DEFAULT_TRACKS",
+    "RoadClass",
+    "describe",
     "format_validation_error",
 ]
 
@@ -242,13 +252,17 @@ def _road_class(value: object) -> object:
                               {"got": describe(value)})
 
 
+RoadClass = Annotated[str, BeforeValidator(_road_class)]
+"""An ISO 8608 road class ``A``..``H`` (any case, blanks stripped), upper-cased."""
+
+
 class TrackModel(_Model):
     """The track file."""
 
     name: StrictStr | None = None
     speed_range: tuple[NonNegative, Annotated[float, Field(le=MAX_TRACK_SPEED_KMH),
                                               BeforeValidator(_number)]]
-    road_class: Annotated[str, BeforeValidator(_road_class)] = "C"
+    road_class: RoadClass = "C"
     downforce: StrictStr | None = None
     bump_level: StrictStr | None = None
 
@@ -265,6 +279,220 @@ class TrackModel(_Model):
 
 
 # ---------------------------------------------------------------------------------------
+# batch manifest
+
+DEFAULT_TRACKS = ("circuit1", "circuit2")
+"""The tracks of a manifest without ``tracks``."""
+
+
+def _finite(value: object) -> TypeGuard[int | float]:
+    """An int or float (not a bool), finite."""
+    if isinstance(value, bool) or not isinstance(value, int | float):
+        return False
+    try:
+        return math.isfinite(float(value))
+    except OverflowError:
+        return False
+
+
+def _version(value: object) -> object:
+    if _finite(value) and value == 1:
+        return 1
+    raise PydanticCustomError("aeroride_version",
+                              "unsupported manifest version: expected 1, got {got}",
+                              {"got": describe(value)})
+
+
+def _file_ref(value: object) -> object:
+    """A bundled name or a file path: a non-blank string."""
+    if isinstance(value, str) and value.strip():
+        return value
+    raise PydanticCustomError("aeroride_file", "expected a bundled name or a file path, "
+                              "got {got}", {"got": describe(value)})
+
+
+def _optional_file_ref(value: object) -> object:
+    return None if value is None else _file_ref(value)
+
+
+def _text(value: object) -> object:
+    """Optional text: None or a non-blank string (kept as written)."""
+    if value is None or (isinstance(value, str) and value.strip()):
+        return value
+    raise PydanticCustomError("aeroride_text", "expected a non-empty text, got {got}",
+                              {"got": describe(value)})
+
+
+def _non_empty_list(what: str) -> Any:
+    def check(value: object) -> object:
+        if isinstance(value, list) and value:
+            return value
+        raise PydanticCustomError("aeroride_list", "expected a non-empty list of {what}, "
+                                  "got {got}", {"what": what, "got": describe(value)})
+    return check
+
+
+def _car(value: object) -> object:
+    """A ``cars`` entry: a name or path (-> ``{setup: ...}``) or a mapping."""
+    if isinstance(value, dict):
+        return value
+    return {"setup": _file_ref(value)}
+
+
+def _kmh(value: object) -> object:
+    if _finite(value) and value > 0:
+        return float(value)
+    raise PydanticCustomError("aeroride_kmh", "expected a positive number of km/h, got {got}",
+                              {"got": describe(value)})
+
+
+def _band(value: object) -> object:
+    from aeroride_cli.model.response import BAND_LIMITS
+
+    lo, hi = BAND_LIMITS
+    if (isinstance(value, list) and len(value) == 2 and all(_finite(x) for x in value)
+            and lo <= value[0] < value[1] <= hi):
+        return (float(value[0]), float(value[1]))
+    raise PydanticCustomError("aeroride_band", "expected [f1, f2] with {lo} <= f1 < f2 <= {hi} "
+                              "in Hz, got {got}", {"lo": f"{lo:g}", "hi": f"{hi:g}",
+                                                   "got": describe(value)})
+
+
+def _optional_number(value: object) -> object:
+    if value is None or _finite(value):
+        return value
+    finite = "" if isinstance(value, bool) or not isinstance(value, int | float) else "finite "
+    raise PydanticCustomError("aeroride_number", "expected a {finite}number, got {got}",
+                              {"finite": finite, "got": describe(value)})
+
+
+def _values(value: object) -> object:
+    """Sweep values: null (the default range), ``"start:stop:step"`` or ``"V1,V2"`` (parsed
+    by the sweep), a number or a non-empty list of numbers (-> a tuple)."""
+    if value is None or isinstance(value, str):
+        return value
+    if _finite(value):
+        return (float(value),)
+    if isinstance(value, list) and value and all(_finite(x) for x in value):
+        return tuple(float(x) for x in value)
+    raise PydanticCustomError(
+        "aeroride_values", "expected a number, a non-empty list of finite numbers or "
+        "'start:stop:step', got {got}", {"got": describe(value)})
+
+
+def _param(value: object) -> object:
+    if isinstance(value, str) and value.strip():
+        return value.strip()
+    raise PydanticCustomError("aeroride_param", "expected a parameter name (an alias such as "
+                              "rear_gap or a key path), got {got}", {"got": describe(value)})
+
+
+def _grid(value: object) -> object:
+    if isinstance(value, dict) and value:
+        return {str(k): v for k, v in value.items()}
+    raise PydanticCustomError("aeroride_grid", "expected a mapping of parameter -> values, "
+                              "got {got}", {"got": describe(value)})
+
+
+def _preset(value: object) -> object:
+    if isinstance(value, str):
+        return value
+    raise PydanticCustomError("aeroride_preset", "expected a preset name, got {got}",
+                              {"got": describe(value)})
+
+
+def _condition(value: object) -> object:
+    if isinstance(value, str):
+        return value
+    raise PydanticCustomError("aeroride_condition", "expected a condition such as "
+                              "'cpl_variation_front_normalised<=1.05', got {got}",
+                              {"got": describe(value)})
+
+
+def _list_of(what: str) -> Any:
+    def check(value: object) -> object:
+        if value is None or isinstance(value, list):
+            return value
+        raise PydanticCustomError("aeroride_list", "expected a list of {what}, got {got}",
+                                  {"what": what, "got": describe(value)})
+    return check
+
+
+SweepValues = Annotated[tuple[float, ...] | str | None, BeforeValidator(_values)]
+"""Values of one swept parameter: a tuple of numbers, a ``--values`` text, or None."""
+
+
+class ManifestCarModel(_Model):
+    """One ``cars`` entry; a bare name or path is read as ``{setup: NAME}``."""
+
+    setup: Annotated[str, BeforeValidator(_file_ref)]
+    label: Annotated[str | None, BeforeValidator(_text)] = None
+
+
+class ManifestSettingsModel(_Model):
+    """The ``settings`` of a manifest; unset keys are left to the command line's defaults."""
+
+    speed_step: Annotated[float | None, BeforeValidator(_kmh)] = None
+    max_speed: Annotated[float | None, BeforeValidator(_kmh)] = None
+    band: Annotated[tuple[float, float] | None, BeforeValidator(_band)] = None
+    road_class: Annotated[str | None, BeforeValidator(_road_class)] = None
+
+
+class ManifestSweepModel(_Model):
+    """One ``sweeps`` entry: exactly one of ``param`` (with optional ``values``), ``grid``
+    or ``preset``. A key given as null counts as given (and is refused by its check)."""
+
+    name: Annotated[str | None, BeforeValidator(_text)] = None
+    param: Annotated[str | None, BeforeValidator(_param)] = None
+    values: SweepValues = None
+    grid: Annotated[dict[str, SweepValues] | None, BeforeValidator(_grid)] = None
+    preset: Annotated[str | None, BeforeValidator(_preset)] = None
+
+    @model_validator(mode="before")
+    @classmethod
+    def _a_mapping(cls, value: Any) -> Any:
+        if not isinstance(value, dict):
+            raise PydanticCustomError(
+                "aeroride_sweep", "expected a mapping with param (and values), grid or "
+                "preset, got {got}", {"got": describe(value)})
+        return value
+
+    @model_validator(mode="after")
+    def _one_kind(self) -> ManifestSweepModel:
+        given = self.model_fields_set
+        kinds = [k for k in ("param", "grid", "preset") if k in given]
+        if len(kinds) != 1:
+            raise PydanticCustomError(
+                "aeroride_sweep_kind", "give exactly one of param (with optional values), "
+                "grid or preset, got {got}", {"got": " and ".join(kinds) or "none of them"})
+        if "values" in given and "param" not in given:
+            raise PydanticCustomError(
+                "aeroride_sweep_values", "values go with param only, got values with "
+                "{kind}", {"kind": kinds[0]})
+        return self
+
+
+class ManifestModel(_Model):
+    """The batch manifest file (version 1)."""
+
+    version: Annotated[int, BeforeValidator(_version)] = 1
+    cars: Annotated[list[Annotated[ManifestCarModel, BeforeValidator(_car)]],
+                    BeforeValidator(_non_empty_list("setups (bundled names or paths)"))]
+    baseline: Annotated[str | None, BeforeValidator(_optional_file_ref)] = None
+    tracks: Annotated[list[Annotated[str, BeforeValidator(_file_ref)]],
+                      BeforeValidator(_non_empty_list("tracks (bundled names or paths)"))
+                      ] = list(DEFAULT_TRACKS)
+    sweeps: Annotated[list[ManifestSweepModel] | None, BeforeValidator(_list_of("sweeps"))
+                      ] = None
+    settings: ManifestSettingsModel | None = None
+    fail_above: Annotated[float | None, BeforeValidator(_optional_number)] = None
+    gates: Annotated[list[Annotated[str, BeforeValidator(_condition)]] | None,
+                     BeforeValidator(_list_of("conditions such as "
+                                              "'cpl_variation_front_normalised<=1.05'"))
+                     ] = None
+
+
+# ---------------------------------------------------------------------------------------
 # error formatting
 
 
@@ -278,16 +506,28 @@ def _path(loc: tuple[int | str, ...]) -> str:
     return out
 
 
+def _model_in(annotation: Any) -> type[BaseModel] | None:
+    """The model class inside a field's annotation (``M``, ``M | None``, ``list[M]``,
+    ``Annotated[M, ...]``), None if there is none."""
+    if isinstance(annotation, type) and issubclass(annotation, BaseModel):
+        return annotation
+    for arg in getattr(annotation, "__args__", ()):
+        found = _model_in(arg)
+        if found is not None:
+            return found
+    return None
+
+
 def _model_at(root: type[BaseModel], loc: tuple[int | str, ...]) -> type[BaseModel] | None:
-    """The model class that validates the mapping at ``loc`` (None if not a model)."""
+    """The model class that validates the mapping at ``loc`` (None if not a model); a
+    list index (``sweeps[1]``) stays with the model of the list's items."""
     model: type[BaseModel] | None = root
     for part in loc:
+        if isinstance(part, int):
+            continue
         if model is None or not isinstance(part, str) or part not in model.model_fields:
             return None
-        annotation = model.model_fields[part].annotation
-        candidates = getattr(annotation, "__args__", (annotation,))
-        model = next((c for c in candidates
-                      if isinstance(c, type) and issubclass(c, BaseModel)), None)
+        model = _model_in(model.model_fields[part].annotation)
     return model
 
 

@@ -5,20 +5,21 @@ the cases of one run.
 from __future__ import annotations
 
 import functools
-import math
 import os
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
-from aeroride_cli.constraints import Condition
+from aeroride_cli.constraints import Condition, parse_condition
 from aeroride_cli.errors import InputError
 from aeroride_cli.model.car import Track
-from aeroride_cli.model.response import BAND_LIMITS
 from aeroride_cli.sweep.parameters import parse_values
 from aeroride_cli.sweep.runs import Case, sweep_case
 from aeroride_cli.sweep.variants import PRESETS, Variant, VariantSpec, build_variant
+
+if TYPE_CHECKING:
+    from aeroride_cli.io.schema import ManifestSweepModel
 
 __all__ = ["DEFAULT_TRACKS", "MANIFEST_KEYS", "MANIFEST_SETTINGS", "MANIFEST_SWEEP_KEYS",
            "Manifest", "ManifestSweep", "load_manifest", "manifest_cases"]
@@ -79,46 +80,52 @@ class Manifest:
 
 MANIFEST_KEYS = ("version", "cars", "baseline", "tracks", "sweeps", "settings", "fail_above",
                  "gates")
+"""The top-level keys of a manifest (the fields of
+:class:`aeroride_cli.io.schema.ManifestModel`)."""
 MANIFEST_SETTINGS = ("speed_step", "max_speed", "band", "road_class")
+"""The keys of ``settings``."""
 MANIFEST_SWEEP_KEYS = ("name", "param", "values", "grid", "preset")
+"""The keys of a ``sweeps`` entry."""
 DEFAULT_TRACKS = ("circuit1", "circuit2")
-
-
-def _is_number(x: Any) -> bool:
-    return isinstance(x, int | float) and not isinstance(x, bool) and math.isfinite(x)
+"""The tracks of a manifest without ``tracks``."""
 
 
 def load_manifest(path: str | os.PathLike[str]) -> Manifest:
     """Read and validate a batch manifest.
 
+    The file is validated by :class:`aeroride_cli.io.schema.ManifestModel` (keys, types,
+    finite and positive numbers, the band's limits, one kind per sweep); then the cars,
+    baseline and tracks are found (paths relative to the manifest), the ``values`` texts,
+    presets and gates parsed, and labels and sweep names checked for repeats.
+
     Raises
     ------
     InputError
         For an unreadable file or any unknown, missing or mistyped key, naming the
-        file and the key path (``sweeps[1].values``).
+        file and the key path (``sweeps[1].values``); a validation error lists every
+        problem of that kind at once.
     """
+    from pydantic import ValidationError
+
     from aeroride_cli.io import read_yaml, resolve_setup, resolve_track
+    from aeroride_cli.io.schema import ManifestModel, format_validation_error
 
     p = Path(path)
     src = str(p)
     data = read_yaml(p)
-    if not isinstance(data, dict):
-        raise InputError("the top level must be a mapping of keys", source=src)
+    try:
+        model = ManifestModel.model_validate(data)
+    except ValidationError as exc:
+        message, key = format_validation_error(ManifestModel, exc)
+        error = InputError(message, source=src)
+        error.key = key
+        raise error from None
     here = p.resolve().parent
 
     def err(key: str, message: str) -> InputError:
         return InputError(message, source=src, key=key)
 
-    for k in data:
-        if k not in MANIFEST_KEYS:
-            raise err(str(k), f"unknown key (valid keys: {', '.join(MANIFEST_KEYS)})")
-    version = data.get("version", 1)
-    if version != 1:
-        raise err("version", f"unsupported manifest version {version!r} (this is version 1)")
-
-    def locate(arg: Any, key: str, resolve: Callable[[str], Path]) -> Path:
-        if not isinstance(arg, str) or not arg.strip():
-            raise err(key, f"expected a bundled name or a file path, got {arg!r}")
+    def locate(arg: str, key: str, resolve: Callable[[str], Path]) -> Path:
         try:
             found = resolve(arg)
         except InputError as exc:
@@ -132,150 +139,66 @@ def load_manifest(path: str | os.PathLike[str]) -> Manifest:
             raise err(key, f"file {str(found)!r} not found")
         return found
 
-    if "cars" not in data:
-        raise err("cars", "missing: list the setups to run (bundled names or paths)")
-    cars_raw = data["cars"]
-    if not isinstance(cars_raw, list) or not cars_raw:
-        raise err("cars", "expected a non-empty list of setups")
     cars: list[tuple[str, Path]] = []
-    for i, item in enumerate(cars_raw):
-        key = f"cars[{i}]"
-        label = None
-        if isinstance(item, dict):
-            for k in item:
-                if k not in ("setup", "label"):
-                    raise err(f"{key}.{k}", "unknown key (valid keys: setup, label)")
-            if "setup" not in item:
-                raise err(f"{key}.setup", "missing")
-            label = item.get("label")
-            if label is not None and (not isinstance(label, str) or not label.strip()):
-                raise err(f"{key}.label", f"expected a non-empty text, got {label!r}")
-            item = item["setup"]
-            key = f"{key}.setup"
-        car_path = locate(item, key, resolve_setup)
-        label = label or car_path.stem
+    for i, car in enumerate(model.cars):
+        # A bare name or path is found at cars[i], a mapping's at cars[i].setup.
+        key = f"cars[{i}].setup" if isinstance(data["cars"][i], dict) else f"cars[{i}]"
+        car_path = locate(car.setup, key, resolve_setup)
+        label = car.label or car_path.stem
         if any(label == lab for lab, _ in cars):
             raise err(f"cars[{i}]", f"two cars are labelled {label!r}: give a label")
         cars.append((label, car_path))
     baseline = None
-    if data.get("baseline") is not None:
-        baseline = locate(data["baseline"], "baseline", resolve_setup)
-    tracks_raw = data.get("tracks", list(DEFAULT_TRACKS))
-    if not isinstance(tracks_raw, list) or not tracks_raw:
-        raise err("tracks", "expected a non-empty list of tracks")
-    tracks = tuple(locate(t, f"tracks[{i}]", resolve_track) for i, t in enumerate(tracks_raw))
+    if model.baseline is not None:
+        baseline = locate(model.baseline, "baseline", resolve_setup)
+    tracks = tuple(locate(t, f"tracks[{i}]", resolve_track)
+                   for i, t in enumerate(model.tracks))
 
-    settings_raw = data.get("settings") or {}
-    if not isinstance(settings_raw, dict):
-        raise err("settings", "expected a mapping")
     settings: dict[str, Any] = {}
-    for k, v in settings_raw.items():
-        key = f"settings.{k}"
-        if k not in MANIFEST_SETTINGS:
-            raise err(key, f"unknown key (valid keys: {', '.join(MANIFEST_SETTINGS)})")
-        if k in ("speed_step", "max_speed"):
-            if not _is_number(v) or v <= 0:
-                raise err(key, f"expected a positive number of km/h, got {v!r}")
-            settings[k] = float(v)
-        elif k == "band":
-            lo, hi = BAND_LIMITS
-            if (not isinstance(v, list) or len(v) != 2 or not all(_is_number(x) for x in v)
-                    or not lo <= v[0] < v[1] <= hi):
-                raise err(key, f"expected [f1, f2] with {lo:g} <= f1 < f2 <= {hi:g} in Hz, "
-                               f"got {v!r}")
-            settings[k] = (float(v[0]), float(v[1]))
-        else:
-            if not isinstance(v, str) or v.strip().upper() not in tuple("ABCDEFGH"):
-                raise err(key, f"expected an ISO 8608 road class A..H, got {v!r}")
-            settings[k] = v.strip().upper()
+    if model.settings is not None:
+        given = model.settings.model_dump(exclude_unset=True)
+        settings = {k: given[k] for k in data["settings"] if k in given}
 
-    fail_above = data.get("fail_above")
-    if fail_above is not None:
-        if not _is_number(fail_above):
-            raise err("fail_above", f"expected a number, got {fail_above!r}")
-        fail_above = float(fail_above)
-
-    sweeps_raw = data.get("sweeps") or []
-    if not isinstance(sweeps_raw, list):
-        raise err("sweeps", "expected a list of sweeps")
-    sweeps: list[ManifestSweep] = []
-    for i, s in enumerate(sweeps_raw):
-        key = f"sweeps[{i}]"
-        sweeps.append(_manifest_sweep(s, key, err))
+    sweeps = tuple(_manifest_sweep(s, f"sweeps[{i}]", err)
+                   for i, s in enumerate(model.sweeps or ()))
     names = [s.name for s in sweeps]
     for i, n in enumerate(names):
         if n in names[:i]:
             raise err(f"sweeps[{i}].name", f"two sweeps are named {n!r}: give a name")
-    gates = _manifest_gates(data.get("gates"), src)
-    return Manifest(p, tuple(cars), baseline, tracks, tuple(sweeps), settings, fail_above,
+    gates = tuple(parse_condition(g, key=f"gates[{i}]", source=src)
+                  for i, g in enumerate(model.gates or ()))
+    return Manifest(p, tuple(cars), baseline, tracks, sweeps, settings, model.fail_above,
                     gates)
 
 
-def _manifest_gates(raw: Any, src: str) -> tuple[Condition, ...]:
-    """The ``gates`` of a manifest: a list of conditions ``NAME<=X`` on any index,
-    metric or normalised ratio (:mod:`aeroride_cli.constraints`)."""
-    from aeroride_cli.constraints import parse_condition
-
-    if raw is None:
-        return ()
-    if not isinstance(raw, list):
-        raise InputError(f"expected a list of conditions such as "
-                         f"'cpl_variation_front_normalised<=1.05', got {raw!r}",
-                         source=src, key="gates")
-    return tuple(parse_condition(g, key=f"gates[{i}]", source=src) if isinstance(g, str)
-                 else parse_condition(repr(g), key=f"gates[{i}]", source=src)
-                 for i, g in enumerate(raw))
+def _manifest_values(v: tuple[float, ...] | str | None, key: str,
+                     err: Callable[[str, str], InputError]) -> tuple[float, ...] | None:
+    """Validated sweep values, a ``"start:stop:step"`` or ``"V1,V2"`` text parsed."""
+    if not isinstance(v, str):
+        return v
+    try:
+        return tuple(parse_values(v))
+    except InputError as exc:
+        raise err(key, str(exc)) from None
 
 
-def _manifest_values(v: Any, key: str, err: Callable[[str, str], InputError]
-                     ) -> tuple[float, ...] | None:
-    if v is None:
-        return None
-    if isinstance(v, str):
-        try:
-            return tuple(parse_values(v))
-        except InputError as exc:
-            raise err(key, str(exc)) from None
-    if _is_number(v):
-        return (float(v),)
-    if isinstance(v, list) and v and all(_is_number(x) for x in v):
-        return tuple(float(x) for x in v)
-    raise err(key, f"expected a list of numbers or 'start:stop:step', got {v!r}")
-
-
-def _manifest_sweep(s: Any, key: str, err: Callable[[str, str], InputError]) -> ManifestSweep:
-    if not isinstance(s, dict):
-        raise err(key, "expected a mapping with param (and values), grid or preset")
-    for k in s:
-        if k not in MANIFEST_SWEEP_KEYS:
-            raise err(f"{key}.{k}",
-                      f"unknown key (valid keys: {', '.join(MANIFEST_SWEEP_KEYS)})")
-    kinds = [k for k in ("param", "grid", "preset") if k in s]
-    if len(kinds) != 1:
-        raise err(key, "give exactly one of param (with optional values), grid or preset")
-    if "values" in s and "param" not in s:
-        raise err(f"{key}.values", "values go with param")
-    name = s.get("name")
-    if name is not None and (not isinstance(name, str) or not name.strip()):
-        raise err(f"{key}.name", f"expected a non-empty text, got {name!r}")
-    if "preset" in s:
-        if s["preset"] not in PRESETS:
-            raise err(f"{key}.preset", f"unknown preset {s['preset']!r} "
+def _manifest_sweep(s: ManifestSweepModel, key: str, err: Callable[[str, str], InputError]
+                    ) -> ManifestSweep:
+    """A validated ``sweeps`` entry with its preset checked and its values parsed."""
+    if s.preset is not None:
+        if s.preset not in PRESETS:
+            raise err(f"{key}.preset", f"unknown preset {s.preset!r} "
                                        f"(presets: {', '.join(PRESETS)})")
-        return ManifestSweep(name or str(s["preset"]), (), str(s["preset"]), key)
-    if "param" in s:
-        if not isinstance(s["param"], str) or not s["param"].strip():
-            raise err(f"{key}.param", f"expected a parameter name, got {s['param']!r}")
-        params: tuple[tuple[str, tuple[float, ...] | None], ...] = (
-            (s["param"].strip(), _manifest_values(s.get("values"), f"{key}.values", err)),)
+        return ManifestSweep(s.name or s.preset, (), s.preset, key)
+    params: tuple[tuple[str, tuple[float, ...] | None], ...]
+    if s.param is not None:
+        params = ((s.param, _manifest_values(s.values, f"{key}.values", err)),)
     else:
-        grid = s["grid"]
-        if not isinstance(grid, dict) or not grid:
-            raise err(f"{key}.grid", "expected a mapping of parameter -> values")
-        params = tuple((str(k), _manifest_values(v, f"{key}.grid.{k}", err))
+        grid = s.grid or {}
+        params = tuple((k, _manifest_values(v, f"{key}.grid.{k}", err))
                        for k, v in grid.items())
-    return ManifestSweep(name or ";".join(n for n, _ in params), params, None, key,
-                         single="param" in s)
+    return ManifestSweep(s.name or ";".join(n for n, _ in params), params, None, key,
+                         single=s.param is not None)
 
 
 def _setup_dict(path: Path) -> dict[str, Any]:
