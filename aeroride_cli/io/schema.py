@@ -29,6 +29,8 @@ from pydantic import (
 )
 from pydantic_core import PydanticCustomError
 
+from aeroride_cli.params import DEFAULT_TRACKS
+
 __all__ = [
     "AeroModel",
     "AxleModel",
@@ -280,9 +282,6 @@ class TrackModel(_Model):
 
 # ---------------------------------------------------------------------------------------
 # batch manifest
-
-DEFAULT_TRACKS = ("circuit1", "circuit2")
-"""The tracks of a manifest without ``tracks``."""
 
 
 def _finite(value: object) -> TypeGuard[int | float]:

@@ -14,6 +14,7 @@ from typing import TYPE_CHECKING, Any
 from aeroride_cli.constraints import Condition, parse_condition
 from aeroride_cli.errors import InputError
 from aeroride_cli.model.car import Track
+from aeroride_cli.params import DEFAULT_TRACKS
 from aeroride_cli.sweep.parameters import parse_values
 from aeroride_cli.sweep.runs import Case, sweep_case
 from aeroride_cli.sweep.variants import PRESETS, Variant, VariantSpec, build_variant
@@ -86,8 +87,6 @@ MANIFEST_SETTINGS = ("speed_step", "max_speed", "band", "road_class")
 """The keys of ``settings``."""
 MANIFEST_SWEEP_KEYS = ("name", "param", "values", "grid", "preset")
 """The keys of a ``sweeps`` entry."""
-DEFAULT_TRACKS = ("circuit1", "circuit2")
-"""The tracks of a manifest without ``tracks``."""
 
 
 def load_manifest(path: str | os.PathLike[str]) -> Manifest:
