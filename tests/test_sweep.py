@@ -562,6 +562,28 @@ def test_dask_two_process_cluster_gives_the_table_of_jobs_1() -> None:
     assert own.stdout == local.stdout
 
 
+def test_dask_workers_send_back_only_the_densities_asked_for(base: Any, tracks: list[Any]
+                                                             ) -> None:
+    """compute_points on the in-process dask cluster (2 worker processes, client.map)
+    with keep_density for the reference only: the other densities are None, the
+    reference's and every index equal the loky run's."""
+    pytest.importorskip("dask.distributed")
+    data, src, _ = base
+    case = sweep.sweep_case(data, src, [("rear_gap", [4.0, 8.0, 10.0])])
+    cars = [case.reference.car, *(v.car for v in case.variants)]
+    keep = [True] + [False] * len(case.variants)
+    speeds = analysis_speeds(SETTINGS, tuple(tracks), half_step=True)
+    runs = [sweep.compute_points(cars, SETTINGS, speeds, tracks=tracks, n_jobs=2,
+                                 backend=b, keep_density=keep) for b in ("dask", "loky")]
+    for densities, indices, _ in runs:
+        assert densities[0] is not None and all(d is None for d in densities[1:])
+    (da, ia, _), (db, ib, _) = runs
+    assert da[0].pitch_moment.tobytes() == db[0].pitch_moment.tobytes()
+    for xa, xb in zip(ia, ib, strict=True):
+        for a, b in zip(xa, xb, strict=True):
+            _assert_same_fields(a, b)
+
+
 def test_pmi_speed_chunks_on_dask_equal_in_process(base: Any, tracks: list[Any]) -> None:
     pytest.importorskip("dask.distributed")
     _, _, car = base

@@ -280,10 +280,12 @@ def _execute(todo: Sequence[tuple[str, Car]], settings: Settings, speeds: np.nda
             workers = max(1, len(client.scheduler_info().get("workers", {})))
             size = chunk_size(len(todo), int(speeds.size), workers)
             chunks = _chunks(todo, size)
-            futures = client.map(density_chunk, chunks, settings=settings,
-                                 speeds=speeds, keep_trim=keep_trim, tracks=tracks,
-                                 road_class=road_class,
-                                 drop=[_chunk_drop(c, drop) for c in chunks], pure=False)
+            n = len(chunks)
+            # Every argument as one iterable per task (client.map zips them): the
+            # keyword arguments of client.map are not the place for per-task values.
+            futures = client.map(density_chunk, chunks, [settings] * n, [speeds] * n,
+                                 [keep_trim] * n, [tracks] * n, [road_class] * n,
+                                 [_chunk_drop(c, drop) for c in chunks], pure=False)
             for fut in as_completed(futures):
                 yield from fut.result()
         return
