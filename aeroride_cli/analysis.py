@@ -718,12 +718,12 @@ def index_from_density(vd: VarianceDensity, track: Track, road_class: str | None
     step = vd.step
     lo, hi = track.speed_min, track.speed_max
     valid = vd.valid & np.isfinite(pm) & np.isfinite(ab)
-    pmi, _ = speed_index(v, pm, valid, step, lo, hi)
-    abi, _ = speed_index(v, ab, valid, step, lo, hi)
-    pmi_h, _ = speed_index(v, pm, valid, step / 2, lo, hi)
-    abi_h, _ = speed_index(v, ab, valid, step / 2, lo, hi)
     sel = range_selection(v, step, lo, hi)
     sel_half = range_selection(v, step / 2, lo, hi)        # the step grid and the half step
+    pmi, _ = speed_index(v, pm, valid, step, lo, hi, sel)
+    abi, _ = speed_index(v, ab, valid, step, lo, hi, sel)
+    pmi_h, _ = speed_index(v, pm, valid, step / 2, lo, hi, sel_half)
+    abi_h, _ = speed_index(v, ab, valid, step / 2, lo, hi, sel_half)
     reasons = exclusion_reasons(vd)
     used = sel_half | lap
     excluded = tuple((float(v[i]), reasons[i] or "not_finite")
@@ -737,7 +737,7 @@ def index_from_density(vd: VarianceDensity, track: Track, road_class: str | None
         ride_height_var=(vd.ride_height_front * gd0, vd.ride_height_rear * gd0),
         tyre_load_mean=(vd.tyre_load_mean_front, vd.tyre_load_mean_rear),
         ride_height=(vd.trim_ride_height_front, vd.trim_ride_height_rear),
-        damping_ratio=vd.damping_ratio)
+        damping_ratio=vd.damping_ratio, selection=sel)
     lap_values: dict[str, Any] = {}
     if weighted is not None:
         lap_values = {"lap_time": weighted.lap_time, **{

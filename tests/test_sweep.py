@@ -455,8 +455,9 @@ def test_chunk_size_from_the_cost_and_the_balance() -> None:
     n_speeds = 138
     per_task = sweep.TASK_SECONDS / (sweep.SPEED_COST * n_speeds)
     size = sweep.chunk_size(1000, n_speeds, 2)
-    assert size % engine.STACK_SIZE == 0
+    assert size <= engine.STACK_SIZE or size % engine.STACK_SIZE == 0
     assert abs(size - per_task) <= engine.STACK_SIZE / 2
+    assert sweep.chunk_size(10**6, 10, 2) % engine.STACK_SIZE == 0   # whole stacks
     assert 10 <= size <= 40                                      # tens per task
     assert sweep.chunk_size(16, n_speeds, 2) == 2                # 8 tasks for 2 workers
     assert sweep.chunk_size(1, n_speeds, 2) == 1
@@ -575,7 +576,7 @@ def test_dask_workers_send_back_only_the_densities_asked_for(base: Any, tracks: 
     speeds = analysis_speeds(SETTINGS, tuple(tracks), half_step=True)
     runs = [sweep.compute_points(cars, SETTINGS, speeds, tracks=tracks, n_jobs=2,
                                  backend=b, keep_density=keep) for b in ("dask", "loky")]
-    for densities, indices, _ in runs:
+    for densities, _, _ in runs:
         assert densities[0] is not None and all(d is None for d in densities[1:])
     (da, ia, _), (db, ib, _) = runs
     assert da[0].pitch_moment.tobytes() == db[0].pitch_moment.tobytes()

@@ -44,8 +44,12 @@ def range_selection(speed: FloatArray, step: float, v_min: float, v_max: float) 
 
 
 def speed_index(speed: FloatArray, density: FloatArray, valid: BoolArray, step: float,
-                v_min: float, v_max: float) -> tuple[float, BoolArray]:
+                v_min: float, v_max: float, selection: BoolArray | None = None
+                ) -> tuple[float, BoolArray]:
     """Trapezoid of ``density`` over the valid analysis speeds of a range.
+
+    ``selection`` is :func:`range_selection` of the same arguments when the caller
+    already has it.
 
     Returns
     -------
@@ -54,7 +58,7 @@ def speed_index(speed: FloatArray, density: FloatArray, valid: BoolArray, step: 
     used : numpy.ndarray of bool
         The speeds that entered the trapezoid.
     """
-    sel = range_selection(speed, step, v_min, v_max)
+    sel = range_selection(speed, step, v_min, v_max) if selection is None else selection
     used = sel & valid & np.isfinite(density)
     if np.count_nonzero(used) < 2:
         return float("nan"), used

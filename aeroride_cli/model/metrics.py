@@ -91,7 +91,8 @@ def road_holding(speed: FloatArray, valid: BoolArray, step: float, v_min: float,
                  ride_height_var: tuple[FloatArray, FloatArray],
                  tyre_load_mean: tuple[FloatArray, FloatArray],
                  ride_height: tuple[FloatArray, FloatArray],
-                 damping_ratio: FloatArray) -> RoadHolding:
+                 damping_ratio: FloatArray, selection: BoolArray | None = None
+                 ) -> RoadHolding:
     """The metrics of a speed range from per-speed variances and trims.
 
     Parameters
@@ -105,9 +106,11 @@ def road_holding(speed: FloatArray, valid: BoolArray, step: float, v_min: float,
     tyre_load_mean : (front, rear) mean axle tyre load per speed. [N]
     ride_height : (front, rear) trim ride height per speed. [m]
     damping_ratio : (n, modes) damping ratios (NaN: no such mode). [-]
+    selection : (n,) :func:`~aeroride_cli.model.index.range_selection` of ``speed``,
+        ``step``, ``v_min``, ``v_max``, when the caller already has it.
     """
     v = np.asarray(speed, dtype=float)
-    sel = range_selection(v, step, v_min, v_max)
+    sel = range_selection(v, step, v_min, v_max) if selection is None else selection
     ok = np.asarray(valid, dtype=bool)[sel]
     vs = v[sel]
     arrays = [np.asarray(x, dtype=float)[sel] for x in (*tyre_load_var, *ride_height_var)]

@@ -8,7 +8,7 @@ so that nothing is done twice:
   (:func:`aeroride_cli.analysis.variance_density_at`) on the analysis speeds of *all*
   the tracks, and integrated for each track next to it, in the worker
   (:func:`aeroride_cli.analysis.index_from_density`, cheap).
-- **Setups stacked.** A worker computes up to 16 setups at a time as one stack of
+- **Setups stacked.** A worker computes up to 32 setups at a time as one stack of
   speeds (:func:`aeroride_cli.analysis.variance_densities_at`): each setup gets bit
   for bit the numbers it gets alone, in fewer, larger array operations.
 - **Once per distinct car.** Variants are identified by a hash of the SI car, the

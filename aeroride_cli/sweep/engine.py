@@ -107,7 +107,7 @@ _TRIMS: dict[tuple[object, ...], TrimResult] = {}
 
 #: Setups whose frequency integrals are stacked in one computation (bounds the memory
 #: of the stacked arrays: about 2 MB per setup at 166 speeds).
-STACK_SIZE = 16
+STACK_SIZE = 32
 
 
 def _points(items: Sequence[tuple[str, Car]], settings: Settings, speeds: np.ndarray,
