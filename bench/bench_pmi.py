@@ -1,6 +1,6 @@
 """Benchmark: aeroride's index computation against a straightforward baseline.
 
-The baseline is what a user would write without this tool (issue 4):
+The baseline is what a user would write without this tool:
 ``scipy.optimize.root`` per speed for the trim (continuation from the previous
 speed), python-control ``StateSpace`` + ``frequency_response`` per speed on a fixed
 logarithmic grid of 2000 points, NumPy trapezoid over frequency and speed. Both run
@@ -175,8 +175,8 @@ def main() -> None:
         times = []
         for _ in range(5):
             t0 = time.perf_counter()
-            subprocess.run(["aeroride", "pmi", "--track", args.track, "--jobs", "1"],
-                           check=True, capture_output=True)
+            subprocess.run([sys.executable, "-m", "aeroride_cli", "pmi", "--track", args.track,
+                            "--jobs", "1"], check=True, capture_output=True)
             times.append(time.perf_counter() - t0)
         print(f"`aeroride pmi --track {args.track}` wall incl. interpreter start: "
               f"{statistics.median(times):.2f} s (median of 5)")
