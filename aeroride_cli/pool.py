@@ -17,9 +17,11 @@ __all__ = ["AUTO_PARALLEL_SPEEDS", "IDLE_TIMEOUT", "ONE_CAR_PARALLEL_SPEEDS", "T
            "cores", "effective_jobs", "executor", "start_workers"]
 
 #: With ``n_jobs=0`` (auto) a sweep runs in process below this many speeds in total
-#: (setups to compute x analysis speeds, about 0.2 ms each): starting worker
-#: processes would cost more than it saves. Above it, all cores.
-AUTO_PARALLEL_SPEEDS = 10_000
+#: (setups to compute x analysis speeds, about 0.06 ms each): starting worker
+#: processes would cost more than it saves (measured on 2 cores: 80 setups on two
+#: circuits 1.3-1.4 s in process against 1.7-2.2 s with two workers, even at 240).
+#: Above it, all cores.
+AUTO_PARALLEL_SPEEDS = 40_000
 #: With ``n_jobs=0`` (auto) the index of one car (``aeroride pmi``) is computed in
 #: process below this many analysis speeds (over the car and its baseline), else on all
 #: cores.
