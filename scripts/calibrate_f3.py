@@ -110,7 +110,7 @@ class Param:
 
 # Start: the best point of the wider runs of this script described in the module
 # docstring; the bounds are the plausibility limits stated in docs/paper-reproduction.md.
-# Springs and dampers (issue 6): the project's class estimate for Dallara-type F3 cars
+# Springs and dampers: the project's class estimate for Dallara-type F3 cars
 # (not checked against a Dallara manual) is springs of roughly 700-1400 lb/in
 # (123-245 N/mm) and dampers of a few kN s/m per corner, so with motion
 # ratio 1 (wheel rate = spring rate) the spring rates are fitted within 80-250 N/mm and

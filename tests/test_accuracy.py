@@ -1,4 +1,4 @@
-"""Converged index by construction (issue 4, docs/model.md).
+"""Converged index by construction (docs/model.md).
 
 Sources: docs/model.md (doubling the frequency resolution changes sigma^2 by
 < 0.1 %; halving the speed step changes PMI by well under 1 % on a setup stable with

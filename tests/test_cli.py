@@ -147,7 +147,7 @@ def test_import_is_light() -> None:
     assert out.stdout.strip() == ""
 
 def test_default_pmi_run_needs_neither_pandas_nor_matplotlib() -> None:
-    """The main job's summary output (issue 4: `aeroride pmi` under 1.5 s wall) does not
+    """The main job's summary output (`aeroride pmi` under 1.5 s wall) does not
     pay for the table and plot libraries (~0.35 s and more of imports)."""
     code = ("import sys; from typer.testing import CliRunner; from aeroride_cli.cli import app; "
             "r = CliRunner().invoke(app, ['pmi', '--track', 'circuit1', '--jobs', '1']); "

@@ -115,7 +115,7 @@ def test_bundled_car_is_plausible_formula_3(run: paper.PaperRun) -> None:
 
 
 def test_bundled_cars_raise_no_sanity_warning() -> None:
-    """The calibration keeps every mode at rest damped by at most 2 (issue 6): neither
+    """The calibration keeps every mode at rest damped by at most 2: neither
     the bundled car nor any of its Fig. 12 variants gets a sanity warning."""
     from aeroride_cli.sanity import check_car
 
@@ -125,7 +125,7 @@ def test_bundled_cars_raise_no_sanity_warning() -> None:
 
 
 def test_bundled_springs_and_dampers_are_formula_3() -> None:
-    """Spring rates 80-250 N/mm and dampers 1.5-6 kN s/m per corner (issue 6; the
+    """Spring rates 80-250 N/mm and dampers 1.5-6 kN s/m per corner (the
     bounds of scripts/calibrate_f3.py and docs/paper-reproduction.md)."""
     setup = read_yaml(resolve_setup(None))
     for side in ("front", "rear"):

@@ -1,4 +1,4 @@
-"""Robustness contract (issue 5): refusals, per-speed failures, sanity warnings, file
+"""Robustness contract: refusals, per-speed failures, sanity warnings, file
 safety and determinism, through the command line (Typer ``CliRunner``).
 
 The examples of docs/robustness.md are checked here, so the page shows real messages.

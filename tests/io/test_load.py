@@ -115,7 +115,7 @@ def test_baseline_setup_loads_and_is_plausible() -> None:
     assert isinstance(car, Car)
     assert car.name == "F3 baseline"
     total = car.sprung_mass + car.front.unsprung_mass + car.rear.unsprung_mass
-    assert 550.0 <= total <= 580.0                      # F3 with driver (issue 2)
+    assert 550.0 <= total <= 580.0                      # F3 with driver
     assert car.wheelbase == pytest.approx(2.8)
     assert 0.3 < car.b / car.wheelbase < 0.5            # 50-70 % of the weight at the rear
     assert 0.0 < car.ride_height_front < car.ride_height_rear < 0.05
