@@ -5,6 +5,8 @@ Nothing here computes a reference result; the references live in the tests.
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 
 from aeroride_cli.model.car import AeroMap, Axle, Car, Poly2
@@ -62,3 +64,11 @@ def direct_response(model: LinearModel, i: int, f: float) -> np.ndarray:
     b = model.B[i, :, 0] + model.B[i, :, 1] * e
     x = np.linalg.solve(1j * w * np.eye(8) - model.A[i], b)
     return model.C[i] @ x + model.D[i, :, 0] + model.D[i, :, 1] * e
+
+
+def assert_same_trim(a: TrimResult, b: TrimResult) -> None:
+    """Every field of two trims equal, bit for bit (NaN equal to NaN), dtypes too."""
+    for f in dataclasses.fields(TrimResult):
+        x, y = getattr(a, f.name), getattr(b, f.name)
+        assert x.dtype == y.dtype, f.name
+        assert np.array_equal(x, y, equal_nan=True), f.name

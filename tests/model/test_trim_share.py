@@ -15,17 +15,11 @@ import numpy as np
 import pytest
 
 from aeroride_cli.model.car import Car, speed_grid
-from aeroride_cli.model.trim import TrimResult, find_operating_point, shared_trim, trim_key
+from aeroride_cli.model.trim import find_operating_point, shared_trim, trim_key
 from tests.cars import f3_like
+from tests.model.helpers import assert_same_trim
 
 SPEEDS = speed_grid(5 / 3.6, 235 / 3.6)
-
-
-def _same(a: TrimResult, b: TrimResult) -> None:
-    for f in dataclasses.fields(TrimResult):
-        x, y = getattr(a, f.name), getattr(b, f.name)
-        assert x.dtype == y.dtype, f.name
-        assert np.array_equal(x, y, equal_nan=True), f.name
 
 
 def _variants(car: Car) -> dict[str, Car]:
@@ -49,7 +43,7 @@ def test_shared_trim_equals_the_trim_solved_for_the_car(what: str) -> None:
     car = f3_like("road")
     other = _variants(car)[what]
     assert trim_key(other) == trim_key(car)
-    _same(shared_trim(other, find_operating_point(car, SPEEDS)),
+    assert_same_trim(shared_trim(other, find_operating_point(car, SPEEDS)),
           find_operating_point(other, SPEEDS))
 
 
@@ -67,7 +61,7 @@ def test_tyre_lift_flag_follows_the_mass_of_the_car_sharing_the_trim() -> None:
     own = find_operating_point(light, SPEEDS)
     assert not heavy_trim.tyre_lift.any() and own.tyre_lift.any()
     shared = shared_trim(light, heavy_trim)
-    _same(shared, own)
+    assert_same_trim(shared, own)
     # closed forms: same travels, so the same aero axle loads; the tyre loads differ by
     # the static weight share g (m_light - m_heavy) b / L, and a tyre lifts where its
     # load is negative

@@ -16,18 +16,12 @@ import pytest
 
 from aeroride_cli.model import trim as _trim
 from aeroride_cli.model.car import Car, speed_grid
-from aeroride_cli.model.trim import TrimResult, find_operating_point, find_operating_points
+from aeroride_cli.model.trim import find_operating_point, find_operating_points
 from tests.cars import f3_like
+from tests.model.helpers import assert_same_trim
 from tests.model.test_cubic_maps import cubic_car
 
 SPEEDS = speed_grid(5 / 3.6, 235 / 3.6)
-
-
-def _same(a: TrimResult, b: TrimResult) -> None:
-    for f in dataclasses.fields(TrimResult):
-        x, y = getattr(a, f.name), getattr(b, f.name)
-        assert x.dtype == y.dtype, f.name
-        assert np.array_equal(x, y, equal_nan=True), f.name
 
 
 def _cars() -> list[Car]:
@@ -51,7 +45,7 @@ def test_stacked_trims_equal_each_car_solved_alone() -> None:
     stacked = find_operating_points(cars, SPEEDS)
     assert any(np.any(t.floor_contact) for t in stacked)
     for car, got in zip(cars, stacked, strict=True):
-        _same(got, find_operating_point(car, SPEEDS))
+        assert_same_trim(got, find_operating_point(car, SPEEDS))
 
 
 def test_stacked_trims_with_the_per_speed_continuation(monkeypatch: pytest.MonkeyPatch
@@ -74,7 +68,7 @@ def test_stacked_trims_with_the_per_speed_continuation(monkeypatch: pytest.Monke
     stacked = find_operating_points(cars, SPEEDS)
     assert single, "the continuation did not run"
     for car, got in zip(cars, stacked, strict=True):
-        _same(got, find_operating_point(car, SPEEDS))
+        assert_same_trim(got, find_operating_point(car, SPEEDS))
 
 
 @pytest.mark.parametrize("form", ["cm", "ab"])
@@ -83,4 +77,4 @@ def test_mixed_maps_fall_back_to_one_car_at_a_time(form: str) -> None:
     map (no load matrix): every car still gets its own trim."""
     cars = [*_cars()[:2], cubic_car(form=form)]
     for car, got in zip(cars, find_operating_points(cars, SPEEDS), strict=True):
-        _same(got, find_operating_point(car, SPEEDS))
+        assert_same_trim(got, find_operating_point(car, SPEEDS))
