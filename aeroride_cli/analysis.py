@@ -360,11 +360,14 @@ def variance_densities_at(cars: Sequence[Car], settings: Settings, speeds: Float
                           keep_trim: bool = True,
                           trims: Sequence[TrimResult | None] | None = None
                           ) -> list[VarianceDensity]:
-    """:func:`variance_density_at` of several cars, their frequency integrals stacked.
+    """:func:`variance_density_at` of several cars, computed as one stack of speeds.
 
-    The speeds of all the cars go through one frequency integral
-    (:func:`aeroride_cli.model.response.variance_densities`), which gives each car bit
-    for bit the numbers of :func:`variance_density_at` on it alone, faster.
+    The speeds of all the cars go through one trim solve
+    (:func:`aeroride_cli.model.trim.find_operating_points`), one eigen-decomposition,
+    mode naming and pole-residue form, and one frequency integral
+    (:func:`aeroride_cli.model.response.variance_densities`); every operation is per
+    speed, so each car gets bit for bit the numbers it gets alone, in fewer, larger
+    array operations.
 
     Parameters
     ----------
@@ -383,13 +386,7 @@ def variance_densities_at(cars: Sequence[Car], settings: Settings, speeds: Float
         known[i] = trim
     solved = [t for t in known if t is not None]
     fulls = [linearize(car, trim) for car, trim in zip(cars, solved, strict=True)]
-    outputs = INDEX_OUTPUTS + ROAD_HOLDING_OUTPUTS
-    if len(cars) == 1:
-        eig = eigen(fulls[0].A)
-        modes_list = [modal_analysis(fulls[0], cars[0].a, cars[0].b, eig)]
-        forms = [modal_form(fulls[0].select(outputs), eig)]
-    else:
-        modes_list, forms = _stacked_modes(cars, fulls, outputs)
+    modes_list, forms = _stacked_modes(cars, fulls, INDEX_OUTPUTS + ROAD_HOLDING_OUTPUTS)
     variances = _variance_densities(forms, 1.0, settings.band, settings.refine)
     return [_density(car, settings, speeds, trim, modes_, var, keep_trim)
             for car, trim, modes_, var in zip(cars, solved, modes_list, variances, strict=True)]
@@ -404,6 +401,7 @@ def _stacked_modes(cars: Sequence[Car], fulls: Sequence[LinearModel], outputs: t
     """
     sizes = [m.speed.size for m in fulls]
     bounds = np.cumsum([0] + sizes)
+
     def cat(name: str) -> FloatArray:
         return np.concatenate([getattr(m, name) for m in fulls])
 

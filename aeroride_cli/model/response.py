@@ -346,9 +346,8 @@ def variance_densities(forms: Sequence[ModalForm], gd0: float,
         raise ValueError("variance_densities: every model must have the same outputs")
     sizes = [fm.speed.size for fm in forms]
     starts = np.cumsum([0] + sizes)
-    one = len(forms) == 1
-    v = forms[0].speed if one else np.concatenate([fm.speed for fm in forms])
-    poles = forms[0].poles if one else np.concatenate([fm.poles for fm in forms])
+    v = np.concatenate([fm.speed for fm in forms])
+    poles = np.concatenate([fm.poles for fm in forms])
     wheelbase = np.concatenate([np.full(fm.speed.size, float(fm.model.wheelbase))
                                 for fm in forms])
     n = v.size
